@@ -1,0 +1,3 @@
+from blendgen.cli import main
+
+raise SystemExit(main())

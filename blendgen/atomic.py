@@ -1,0 +1,28 @@
+"""Atomic file output: write to a hidden temporary file beside the target, then rename onto it."""
+
+from __future__ import annotations
+
+import os
+import secrets
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+
+@contextmanager
+def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path next to ``path`` (same suffix); on success it replaces ``path``.
+
+    The temporary file is named like ``.frame_0001.tmp-1a2b3c4d.png`` so libraries that choose
+    the format by extension still work. It is not created here: the caller writes it. On error
+    it is removed and ``path`` is left as it was. Parent directories are created.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp-{secrets.token_hex(4)}{path.suffix}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise

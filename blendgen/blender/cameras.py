@@ -1,0 +1,63 @@
+"""The observer: a camera rig carrying a left camera and, for stereo, a parallel right camera.
+
+Two plain cameras on one rig give a rectified pair by construction (the right camera sits ``baseline``
+metres along the left camera's +x with the same orientation), and each view renders as an ordinary mono
+camera. The rig is placed like a Blender camera (looks down its local -Z, +Y up).
+"""
+
+import math
+
+import bpy
+from mathutils import Euler, Vector
+
+from blendgen.blender import flight
+
+
+def _camera(name, cam_spec, width, collection, rig, offset_x):
+    data = bpy.data.cameras.new(name)
+    data.lens = cam_spec["focal_length"]
+    data.sensor_width = cam_spec["sensor_width"]
+    data.sensor_fit = "HORIZONTAL"
+    data.clip_start, data.clip_end = cam_spec["clip"]
+    obj = bpy.data.objects.new(name, data)
+    obj.parent = rig
+    obj.location.x = offset_x
+    collection.objects.link(obj)
+    return obj
+
+
+def _look_rotation(position, target):
+    return (Vector(target) - Vector(position)).to_track_quat("-Z", "Y").to_euler()
+
+
+def add_observer(scene, recipe):
+    """Build the rig; returns {view name: camera object}, left first."""
+    cam = recipe["camera"]
+    rig = bpy.data.objects.new("observer", None)
+    scene.collection.objects.link(rig)
+    look_at = cam.get("look_at")
+    path = cam.get("flight")
+    if path:
+        curve = flight.make_path("observer_path", path["points"], path["smooth"], scene.collection)
+        # with a look-at target the rig only follows the path's position, a Track To aims it
+        flight.fly(rig, curve, path, recipe["fps"], recipe["frames"],
+                   forward_axis="TRACK_NEGATIVE_Z", up_axis="UP_Y")
+        if look_at is not None:
+            rig.constraints[-1].use_curve_follow = False
+            target = bpy.data.objects.new("observer_target", None)
+            target.location = look_at
+            scene.collection.objects.link(target)
+            track = rig.constraints.new("TRACK_TO")
+            track.target = target
+            track.track_axis, track.up_axis = "TRACK_NEGATIVE_Z", "UP_Y"
+    else:
+        rig.location = cam["position"]
+        if look_at is not None:
+            rig.rotation_euler = _look_rotation(cam["position"], look_at)
+        else:
+            rig.rotation_euler = Euler([math.radians(a) for a in cam["rotation"]], "XYZ")
+    width = recipe["resolution"][0]
+    views = {"left": _camera("camera_left", cam, width, scene.collection, rig, 0.0)}
+    if cam["baseline"]:
+        views["right"] = _camera("camera_right", cam, width, scene.collection, rig, cam["baseline"])
+    return views

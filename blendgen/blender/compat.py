@@ -1,0 +1,32 @@
+"""The few API differences between Blender 4.5 LTS and 5.0 that blendgen touches."""
+
+import bpy
+from bpy_extras import anim_utils
+
+BLENDER_VERSION = bpy.app.version_string
+
+
+def fcurves(id_with_animation):
+    """F-curves of an ID's assigned action (layered actions keep them in a channel bag)."""
+    anim = id_with_animation.animation_data
+    bag = anim_utils.action_get_channelbag_for_slot(anim.action, anim.action_slot)
+    return bag.fcurves
+
+
+def use_multilayer_exr(image_settings):
+    """Full-float, lossless multilayer EXR holding every enabled pass."""
+    if hasattr(image_settings, "media_type"):  # Blender 5.0
+        image_settings.media_type = "MULTI_LAYER_IMAGE"
+    image_settings.file_format = "OPEN_EXR_MULTILAYER"
+    image_settings.color_depth = "32"
+    image_settings.exr_codec = "ZIP"
+
+
+def use_png(image_settings):
+    """8-bit RGB PNG with the scene's view transform applied."""
+    if hasattr(image_settings, "media_type"):
+        image_settings.media_type = "IMAGE"
+    image_settings.file_format = "PNG"
+    image_settings.color_mode = "RGB"
+    image_settings.color_depth = "8"
+    image_settings.compression = 15

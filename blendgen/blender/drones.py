@@ -1,0 +1,63 @@
+"""Drones in the scene: a collection linked from a library .blend, one library override per drone.
+
+Linking keeps the mesh data in the library (scene.blend stays small and the library stays the single
+source of each model); the per-drone override gives every drone its own objects, so each can carry its
+own Object Index (``pass_index`` = instance id; two plain instances of one collection would share it),
+colour, flight constraint and propeller animation.
+"""
+
+from dataclasses import dataclass, field
+
+import bpy
+
+from blendgen.blender.drone_models import SPIN_PROPERTY
+from blendgen.errors import UserError
+
+
+class SceneError(UserError):
+    """A recipe that validated but cannot be built (e.g. a library without the named collection)."""
+
+
+@dataclass
+class Drone:
+    spec: dict
+    id: int
+    root: bpy.types.Object  # the empty that flies; the linked objects hang below it
+    library: str  # as written in the metadata: relative to the render folder when inside it
+    collection: str
+    parts: dict = field(default_factory=dict)  # library object name -> override object (meshes)
+    propellers: list = field(default_factory=list)  # (override object, spin sign)
+
+
+def link_collection(library_path, name):
+    with bpy.data.libraries.load(str(library_path), link=True) as (source, target):
+        if name not in source.collections:
+            raise SceneError(f"{library_path}: no collection '{name}' (it has: {', '.join(source.collections)})")
+        target.collections = [name]
+    return target.collections[0]
+
+
+def library_name(obj):
+    return obj.override_library.reference.name
+
+
+def add_drone(scene, spec, drone_id, library_path, collection_name, library_label):
+    """Link ``collection_name`` from ``library_path`` as drone ``drone_id`` under a flying root empty."""
+    linked = link_collection(library_path, collection_name)
+    override = linked.override_hierarchy_create(scene, bpy.context.view_layer, do_fully_editable=True)
+    root = bpy.data.objects.new(f"drone_{spec['name']}", None)
+    root.empty_display_size = 0.1
+    scene.collection.objects.link(root)
+    drone = Drone(spec, drone_id, root, library_label, collection_name)
+    colour = (*spec["color"], 1.0)
+    objects = sorted(override.all_objects, key=library_name)
+    for index, obj in enumerate(o for o in objects if "prop" in library_name(o).lower()):
+        drone.propellers.append((obj, obj.get(SPIN_PROPERTY, 1 if index % 2 == 0 else -1)))
+    for obj in objects:
+        obj.pass_index = drone_id
+        obj.color = colour
+        if obj.parent is None:
+            obj.parent = root
+        if obj.type == "MESH":
+            drone.parts[library_name(obj)] = obj
+    return drone

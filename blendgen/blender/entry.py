@@ -1,0 +1,38 @@
+"""Render a recipe inside an official Blender install:
+
+    blender -b -P <repo>/blendgen/blender/entry.py -- RECIPE -o DIR [--frames N] [--resolution WxH] [--samples N]
+
+Blender's bundled Python has only the standard library, numpy and bpy: recipes are read with blendgen's
+own YAML reader when PyYAML is missing, and exporting (OpenCV, OpenEXR) is left to
+``blendgen export DIR`` outside Blender.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+
+from blendgen.cli import add_render_arguments, render_overrides  # noqa: E402
+from blendgen.errors import UserError  # noqa: E402
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(prog="blender -b -P blendgen/blender/entry.py --")
+    add_render_arguments(parser)
+    args = parser.parse_args(argv)
+    from blendgen.blender.run import render_sequence
+    from blendgen.recipe import load_recipe
+
+    try:
+        recipe = load_recipe(args.recipe, render_overrides(args))
+        render_sequence(recipe, args.output)
+    except UserError as error:
+        print(f"blendgen: error: {error}", file=sys.stderr)
+        return 2
+    print(f"blendgen: rendered; export the ground truth with: blendgen export {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []))

@@ -1,0 +1,78 @@
+"""Build the scene for a validated recipe, write its metadata and the .blend, render every frame."""
+
+import json
+import math
+import random
+import shutil
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+from blendgen.atomic import atomic_write
+from blendgen.blender import drone_models, environments, flight, metadata, propellers, render
+from blendgen.blender.cameras import add_observer
+from blendgen.blender.drones import add_drone
+
+LIBRARY_NAME = "drones.blend"
+
+
+def _drone_source(spec, render_dir):
+    """(library path, collection, label for the metadata) of a drone spec."""
+    if spec.get("library"):
+        return spec["library"], spec["collection"], spec["library"]
+    return render_dir / LIBRARY_NAME, spec["model"], LIBRARY_NAME
+
+
+def build_scene(recipe, render_dir):
+    """Assemble the scene in the current (reset) Blender session; returns (scene, views, drones)."""
+    if any(not d.get("library") for d in recipe["drones"]):
+        with atomic_write(render_dir / LIBRARY_NAME) as temp:
+            drone_models.write_library(temp)
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    render.configure(scene, recipe)
+    environments.build_environment(scene, recipe)
+    views = add_observer(scene, recipe)
+    scene.camera = views["left"]
+    rng = random.Random(recipe["seed"])
+    drones = []
+    for drone_id, spec in enumerate(recipe["drones"], start=1):
+        library, collection, label = _drone_source(spec, render_dir)
+        drone = add_drone(scene, spec, drone_id, library, collection, label)
+        path = flight.make_path(f"path_{spec['name']}", spec["flight"]["points"], spec["flight"]["smooth"],
+                                scene.collection)
+        flight.fly(drone.root, path, spec["flight"], recipe["fps"], recipe["frames"])
+        for prop, direction in drone.propellers:
+            propellers.spin(prop, spec["rpm"], recipe["fps"], direction, rng.uniform(0.0, 2.0 * math.pi))
+        drones.append(drone)
+    return scene, views, drones
+
+
+def _write_json(path, data):
+    with atomic_write(path) as temp:
+        Path(temp).write_text(json.dumps(data, indent=1))
+
+
+def render_sequence(recipe, out_root, log=print):
+    """Render ``recipe`` into ``out_root/renders/<name>/``; returns that folder."""
+    out_root = Path(out_root)
+    render_dir = out_root / "renders" / recipe["name"]
+    created = next((p for p in [*render_dir.parents][::-1] + [render_dir] if not p.exists()), None)
+    render_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        scene, views, drones = build_scene(recipe, render_dir)
+    except Exception:
+        if created is not None:  # leave no half-made output behind
+            shutil.rmtree(created, ignore_errors=True)
+        raise
+    log(f"blendgen: {recipe['name']}: {len(drones)} drones, {len(views)} views, {recipe['frames']} frames "
+        f"at {recipe['resolution'][0]}x{recipe['resolution'][1]}, {recipe['render']['samples']} samples")
+    _write_json(render_dir / "metadata.json", metadata.collect(scene, recipe, views, drones))
+    with atomic_write(render_dir / "meshes.npz") as temp:
+        with open(temp, "wb") as handle:
+            np.savez_compressed(handle, **metadata.mesh_arrays(drones))
+    scene.frame_set(scene.frame_start)
+    bpy.ops.wm.save_as_mainfile(filepath=str(render_dir / "scene.blend"), relative_remap=True, copy=True)
+    render.render_frames(scene, views, render_dir, log)
+    return render_dir

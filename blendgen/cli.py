@@ -1,0 +1,102 @@
+"""``blendgen`` command line: validate, render, export, stats."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _resolution(text):
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WxH, e.g. 320x240, got {text!r}") from None
+    return [width, height]
+
+
+def render_overrides(args) -> dict:
+    """The quick-preview overrides given on a render command line."""
+    names = {"frames": args.frames, "resolution": args.resolution, "samples": args.samples}
+    return {key: value for key, value in names.items() if value is not None}
+
+
+def add_render_arguments(parser):
+    parser.add_argument("recipe", type=Path, help="YAML recipe of one sequence")
+    parser.add_argument("-o", "--output", type=Path, required=True, help="dataset root to render into")
+    parser.add_argument("--frames", type=int, help="override the recipe's frame count")
+    parser.add_argument("--resolution", type=_resolution, help="override the resolution, WxH")
+    parser.add_argument("--samples", type=int, help="override the Cycles samples")
+
+
+def _validate(args):
+    from blendgen.recipe import load_recipe
+
+    recipe = load_recipe(args.recipe)
+    print(f"{args.recipe}: ok ({recipe['frames']} frames, {len(recipe['drones'])} drones)")
+    return 0
+
+
+def _render(args):
+    from blendgen.recipe import load_recipe
+
+    recipe = load_recipe(args.recipe, render_overrides(args))
+    from blendgen.blender.run import render_sequence  # imports bpy: only after the recipe is valid
+
+    render_sequence(recipe, args.output)
+    if not args.no_export:
+        from blendgen.export import export_dataset
+
+        export_dataset(args.output)
+    return 0
+
+
+def _export(args):
+    from blendgen.export import export_dataset
+
+    export_dataset(args.dataset)
+    return 0
+
+
+def _stats(args):
+    from blendgen.stats import main_stats
+
+    return main_stats(args.dataset, args.reference, args.output, args.pass_name, args.jobs)
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="blendgen", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    validate = commands.add_parser("validate", help="check a recipe without rendering")
+    validate.add_argument("recipe", type=Path)
+    validate.set_defaults(run=_validate)
+
+    render = commands.add_parser("render", help="render a recipe (then export the dataset)")
+    add_render_arguments(render)
+    render.add_argument("--no-export", action="store_true", help="only render the raw passes")
+    render.set_defaults(run=_render)
+
+    export = commands.add_parser("export", help="(re-)export ground truth from rendered EXRs, without Blender")
+    export.add_argument("dataset", type=Path, help="dataset root holding renders/<seq>/")
+    export.set_defaults(run=_export)
+
+    stats = commands.add_parser("stats", help="MPI-Sintel-style statistics report")
+    stats.add_argument("dataset", type=Path)
+    stats.add_argument("--reference", type=Path, action="append", default=[], help="dataset to compare with")
+    stats.add_argument("-o", "--output", type=Path, help="report folder (default DATASET/stats)")
+    stats.add_argument("--pass", dest="pass_name", choices=["clean", "final"], default="clean")
+    stats.add_argument("--jobs", type=int, default=1)
+    stats.set_defaults(run=_stats)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    from blendgen.errors import UserError
+
+    try:
+        return args.run(args)
+    except UserError as error:
+        print(f"blendgen: error: {error}", file=sys.stderr)
+        return 2

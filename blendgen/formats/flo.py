@@ -1,0 +1,61 @@
+"""Middlebury ``.flo`` optical flow: float32 tag 202021.25 ("PIEH"), int32 width, int32 height,
+then float32 (u, v) interleaved, row-major, top row first, little-endian. Unknown: |u| or |v| > 1e9."""
+
+from __future__ import annotations
+
+import os
+from typing import BinaryIO
+
+import numpy as np
+
+from blendgen.atomic import atomic_write
+
+TAG = 202021.25
+UNKNOWN = 1e10  # written for unknown flow
+UNKNOWN_THRESHOLD = 1e9  # readers treat |value| above this as unknown
+
+
+def tagged_header(width: int, height: int) -> bytes:
+    """The 12-byte header shared by .flo and Sintel .dpt: tag, width, height."""
+    return np.array([TAG], "<f4").tobytes() + np.array([width, height], "<i4").tobytes()
+
+
+def read_tagged_header(f: BinaryIO) -> tuple[int, int]:
+    """Check the tag and return (width, height)."""
+    raw = f.read(12)
+    if len(raw) != 12 or np.frombuffer(raw[:4], "<f4")[0] != np.float32(TAG):
+        raise ValueError(f"{getattr(f, 'name', 'file')}: not a PIEH-tagged file")
+    width, height = (int(v) for v in np.frombuffer(raw[4:], "<i4"))
+    return width, height
+
+
+def read_payload(f: BinaryIO, dtype: str, count: int) -> np.ndarray:
+    """Read exactly ``count`` values, failing on a truncated file."""
+    data = np.frombuffer(f.read(), dtype)
+    if data.size != count:
+        raise ValueError(f"{getattr(f, 'name', 'file')}: expected {count} values, found {data.size}")
+    return data
+
+
+def write_flo(path: str | os.PathLike, flow: np.ndarray, invalid: np.ndarray | None = None) -> None:
+    """Write flow (H,W,2) in pixels; ``invalid`` (H,W) bool and non-finite pixels become unknown."""
+    flow = np.array(flow, dtype="<f4")
+    if flow.ndim != 3 or flow.shape[2] != 2:
+        raise ValueError(f"flow must be (H,W,2), got {flow.shape}")
+    unknown = ~np.isfinite(flow).all(axis=-1)
+    if invalid is not None:
+        unknown |= np.asarray(invalid, dtype=bool)
+    flow[unknown] = UNKNOWN
+    h, w = flow.shape[:2]
+    with atomic_write(path) as tmp, open(tmp, "wb") as f:
+        f.write(tagged_header(w, h))
+        f.write(flow.tobytes())
+
+
+def read_flo(path: str | os.PathLike) -> np.ndarray:
+    """Read a .flo file as (H,W,2) float32; unknown pixels are NaN (both components)."""
+    with open(path, "rb") as f:
+        w, h = read_tagged_header(f)
+        flow = read_payload(f, "<f4", w * h * 2).reshape(h, w, 2).astype(np.float32)
+    flow[(np.abs(flow) > UNKNOWN_THRESHOLD).any(axis=-1)] = np.nan
+    return flow

@@ -1,0 +1,76 @@
+"""PNG images via OpenCV: 16-bit instance-id masks, 8-bit binary masks (255 = true, 0 = false) and
+8-bit RGB images. Arrays are RGB; the BGR order OpenCV uses is handled here."""
+
+from __future__ import annotations
+
+import os
+
+import cv2
+import numpy as np
+
+from blendgen.atomic import atomic_write
+
+
+def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
+    """Write an array as PNG exactly as given (OpenCV channel order: BGR)."""
+    with atomic_write(path) as tmp:
+        if not cv2.imwrite(str(tmp), np.ascontiguousarray(image)):
+            raise OSError(f"OpenCV could not write {path}")
+
+
+def read_png(path: str | os.PathLike) -> np.ndarray:
+    """Read a PNG unchanged (bit depth kept, OpenCV channel order: BGR)."""
+    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise OSError(f"OpenCV could not read {path}")
+    return image
+
+
+def write_mask16(path: str | os.PathLike, ids: np.ndarray) -> None:
+    """Write an id image (H,W) with values 0..65535 as a single-channel 16-bit PNG."""
+    ids = np.asarray(ids)
+    if ids.ndim != 2 or not np.issubdtype(ids.dtype, np.integer):
+        raise ValueError(f"ids must be an integer (H,W) array, got {ids.dtype} {ids.shape}")
+    if ids.size and (ids.min() < 0 or ids.max() > 65535):
+        raise ValueError("ids must lie in 0..65535")
+    write_png(path, ids.astype(np.uint16))
+
+
+def read_mask16(path: str | os.PathLike) -> np.ndarray:
+    """Read a 16-bit id PNG as (H,W) uint16."""
+    ids = read_png(path)
+    if ids.ndim != 2 or ids.dtype != np.uint16:
+        raise ValueError(f"{path}: not a single-channel 16-bit PNG")
+    return ids
+
+
+def write_mask8(path: str | os.PathLike, mask: np.ndarray) -> None:
+    """Write a boolean mask (H,W) as an 8-bit PNG: 255 = true, 0 = false."""
+    mask = np.asarray(mask, dtype=bool)
+    if mask.ndim != 2:
+        raise ValueError(f"mask must be (H,W), got {mask.shape}")
+    write_png(path, mask.astype(np.uint8) * np.uint8(255))
+
+
+def read_mask8(path: str | os.PathLike) -> np.ndarray:
+    """Read an 8-bit mask PNG as (H,W) bool (nonzero = true, as in MPI Sintel)."""
+    image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if image is None:
+        raise OSError(f"OpenCV could not read {path}")
+    return image != 0
+
+
+def write_png_rgb(path: str | os.PathLike, rgb: np.ndarray) -> None:
+    """Write an 8-bit RGB image (H,W,3)."""
+    rgb = np.asarray(rgb)
+    if rgb.dtype != np.uint8 or rgb.ndim != 3 or rgb.shape[2] != 3:
+        raise ValueError(f"rgb must be uint8 (H,W,3), got {rgb.dtype} {rgb.shape}")
+    write_png(path, rgb[..., ::-1])
+
+
+def read_png_rgb(path: str | os.PathLike) -> np.ndarray:
+    """Read an image as 8-bit RGB (H,W,3)."""
+    bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    if bgr is None:
+        raise OSError(f"OpenCV could not read {path}")
+    return np.ascontiguousarray(bgr[..., ::-1])
