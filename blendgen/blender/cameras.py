@@ -13,7 +13,7 @@ from mathutils import Euler, Vector
 from blendgen.blender import flight
 
 
-def _camera(name, cam_spec, width, collection, rig, offset_x):
+def _camera(name, cam_spec, collection, rig, offset_x):
     data = bpy.data.cameras.new(name)
     data.lens = cam_spec["focal_length"]
     data.sensor_width = cam_spec["sensor_width"]
@@ -37,13 +37,14 @@ def add_observer(scene, recipe):
     scene.collection.objects.link(rig)
     look_at = cam.get("look_at")
     path = cam.get("flight")
+    rotation = cam.get("rotation")
     if path:
         curve = flight.make_path("observer_path", path["points"], path["smooth"], scene.collection)
-        # with a look-at target the rig only follows the path's position, a Track To aims it
-        flight.fly(rig, curve, path, recipe["fps"], recipe["frames"],
-                   forward_axis="TRACK_NEGATIVE_Z", up_axis="UP_Y")
+        follow = flight.fly(rig, curve, path, recipe["fps"], recipe["frames"],
+                            forward_axis="TRACK_NEGATIVE_Z", up_axis="UP_Y")
+        # looking along the path unless a target (Track To) or a fixed rotation is given
+        follow.use_curve_follow = look_at is None and rotation is None
         if look_at is not None:
-            rig.constraints[-1].use_curve_follow = False
             target = bpy.data.objects.new("observer_target", None)
             target.location = look_at
             scene.collection.objects.link(target)
@@ -54,10 +55,9 @@ def add_observer(scene, recipe):
         rig.location = cam["position"]
         if look_at is not None:
             rig.rotation_euler = _look_rotation(cam["position"], look_at)
-        else:
-            rig.rotation_euler = Euler([math.radians(a) for a in cam["rotation"]], "XYZ")
-    width = recipe["resolution"][0]
-    views = {"left": _camera("camera_left", cam, width, scene.collection, rig, 0.0)}
+    if rotation is not None:
+        rig.rotation_euler = Euler([math.radians(a) for a in rotation], "XYZ")
+    views = {"left": _camera("camera_left", cam, scene.collection, rig, 0.0)}
     if cam["baseline"]:
-        views["right"] = _camera("camera_right", cam, width, scene.collection, rig, cam["baseline"])
+        views["right"] = _camera("camera_right", cam, scene.collection, rig, cam["baseline"])
     return views

@@ -13,6 +13,19 @@ def fcurves(id_with_animation):
     return bag.fcurves
 
 
+def node_material(name):
+    """A new node-based material (Blender 5 materials always use nodes; 4.5 needs the switch)."""
+    material = bpy.data.materials.new(name)
+    if bpy.app.version < (5, 0, 0):
+        material.use_nodes = True
+    return material
+
+
+def use_world_nodes(world):
+    if bpy.app.version < (5, 0, 0):
+        world.use_nodes = True
+
+
 def use_multilayer_exr(image_settings):
     """Full-float, lossless multilayer EXR holding every enabled pass."""
     if hasattr(image_settings, "media_type"):  # Blender 5.0

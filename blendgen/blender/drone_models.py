@@ -13,6 +13,8 @@ import bmesh
 import bpy
 from mathutils import Matrix, Vector
 
+from blendgen.blender.compat import node_material
+
 # name: body box, motor (x, y), arm width, motor radius/height, prop radius/width, prop z, leg z
 MODELS = {
     # a 21 x 24 x 10 cm micro quad (as in the drone optic-flow thesis)
@@ -48,15 +50,13 @@ def _mesh(name, build):
 
 
 def _materials(model):
-    body = bpy.data.materials.new(f"{model}_body")
-    body.use_nodes = True
+    body = node_material(f"{model}_body")
     nodes = body.node_tree.nodes
     colour = nodes.new("ShaderNodeObjectInfo")
     bsdf = nodes["Principled BSDF"]
     bsdf.inputs["Roughness"].default_value = 0.45
     body.node_tree.links.new(colour.outputs["Color"], bsdf.inputs["Base Color"])
-    prop = bpy.data.materials.new(f"{model}_prop")
-    prop.use_nodes = True
+    prop = node_material(f"{model}_prop")
     prop.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.03, 0.03, 0.03, 1)
     return body, prop
 

@@ -11,10 +11,12 @@ import random
 
 import bpy
 
+from blendgen.blender.compat import node_material, use_world_nodes
+
 
 def _world(scene, colour, strength):
     world = bpy.data.worlds.new("world")
-    world.use_nodes = True
+    use_world_nodes(world)
     background = world.node_tree.nodes["Background"]
     background.inputs["Color"].default_value = (*colour, 1.0)
     background.inputs["Strength"].default_value = strength
@@ -23,8 +25,7 @@ def _world(scene, colour, strength):
 
 def _textured_material(name, colour, scale):
     """Noise texture in object space (``scale`` features per metre): aperiodic, so stereo matches are unique."""
-    material = bpy.data.materials.new(name)
-    material.use_nodes = True
+    material = node_material(name)
     nodes, links = material.node_tree.nodes, material.node_tree.links
     nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.9
     coordinates = nodes.new("ShaderNodeTexCoord")
@@ -33,6 +34,8 @@ def _textured_material(name, colour, scale):
     noise.inputs["Scale"].default_value = scale
     noise.inputs["Detail"].default_value = 8.0
     ramp = nodes.new("ShaderNodeValToRGB")
+    # noise values gather around 0.5: stretch 0.3..0.7 over the whole ramp for contrast
+    ramp.color_ramp.elements[0].position, ramp.color_ramp.elements[1].position = 0.3, 0.7
     ramp.color_ramp.elements[0].color = (*[c * 0.4 for c in colour], 1.0)
     ramp.color_ramp.elements[1].color = (*[min(1.0, c * 1.6) for c in colour], 1.0)
     links.new(noise.outputs["Fac"], ramp.inputs["Fac"])
@@ -40,14 +43,27 @@ def _textured_material(name, colour, scale):
     return material
 
 
-def _plane(name, size, material, collection):
+def _mesh_object(name, corners, faces, material, collection):
+    """A mesh built at its real size (object scale 1), so Object texture coordinates are metres."""
     mesh = bpy.data.meshes.new(name)
-    h = size / 2
-    mesh.from_pydata([(-h, -h, 0), (h, -h, 0), (h, h, 0), (-h, h, 0)], [], [(0, 1, 2, 3)])
+    mesh.from_pydata(corners, [], faces)
     mesh.materials.append(material)
     obj = bpy.data.objects.new(name, mesh)
     collection.objects.link(obj)
     return obj
+
+
+def _plane(name, size, material, collection):
+    hx, hy = size[0] / 2, size[1] / 2
+    return _mesh_object(name, [(-hx, -hy, 0), (hx, -hy, 0), (hx, hy, 0), (-hx, hy, 0)], [(0, 1, 2, 3)],
+                        material, collection)
+
+
+def _box(name, size, material, collection):
+    hx, hy, hz = (v / 2 for v in size)
+    corners = [(x, y, z) for x in (-hx, hx) for y in (-hy, hy) for z in (-hz, hz)]
+    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    return _mesh_object(name, corners, faces, material, collection)
 
 
 def _sun(scene, spec):
@@ -60,31 +76,19 @@ def _sun(scene, spec):
     scene.collection.objects.link(sun)
 
 
-def _unit_cube(name, material):
-    mesh = bpy.data.meshes.new(name)
-    corners = [(x, y, z) for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)]
-    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
-    mesh.from_pydata(corners, [], faces)
-    mesh.materials.append(material)
-    return mesh
-
-
 def _blocks(scene, spec, rng):
-    cube = _unit_cube("block", _textured_material("blocks", (0.35, 0.33, 0.3), 6.0))
+    material = _textured_material("blocks", (0.35, 0.33, 0.3), 6.0)
     extent = spec["ground_size"] / 2 * 0.8
     for index in range(12):
-        block = bpy.data.objects.new(f"block_{index:02d}", cube)
+        size = (rng.uniform(1, 6), rng.uniform(1, 6), rng.uniform(1, 8))
+        block = _box(f"block_{index:02d}", size, material, scene.collection)
         # keep blocks out of the 30 m around the origin where the recipes fly
         radius, angle = rng.uniform(30.0, max(31.0, extent)), rng.uniform(0, 2 * math.pi)
-        size = (rng.uniform(1, 6), rng.uniform(1, 6), rng.uniform(1, 8))
-        block.scale = size
         block.location = (radius * math.cos(angle), radius * math.sin(angle), size[2] / 2)
-        scene.collection.objects.link(block)
 
 
 def _plain_material(name, colour):
-    material = bpy.data.materials.new(name)
-    material.use_nodes = True
+    material = node_material(name)
     material.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (*colour, 1.0)
     return material
 
@@ -94,25 +98,20 @@ def _objects(scene, specs):
         name = f"object_{index:02d}_{spec['shape']}"
         material = (_textured_material(name, spec["color"], spec["texture_scale"]) if spec["texture"] == "noise"
                     else _plain_material(name, spec["color"]))
-        if spec["shape"] == "box":
-            obj = bpy.data.objects.new(name, _unit_cube(name, material))
-            obj.scale = spec["size"]
-            scene.collection.objects.link(obj)
-        else:
-            obj = _plane(name, 1.0, material, scene.collection)
-            obj.scale = (spec["size"][0], spec["size"][1], 1.0)
+        make = _box if spec["shape"] == "box" else _plane
+        obj = make(name, spec["size"], material, scene.collection)
         obj.location = spec["position"]
         obj.rotation_euler = [math.radians(a) for a in spec["rotation"]]
 
 
 def build_environment(scene, recipe):
     spec = recipe["scene"]
-    _objects(scene, spec.get("objects", []))
+    _objects(scene, spec["objects"])
     if spec["kind"] == "empty":
         _world(scene, (0.5, 0.5, 0.5), 1.0)
         return
     _world(scene, (0.45, 0.6, 0.85), spec["sky_strength"])
     ground = _textured_material("ground", spec["ground_color"], 0.8)
-    _plane("ground", spec["ground_size"], ground, scene.collection)
+    _plane("ground", (spec["ground_size"], spec["ground_size"]), ground, scene.collection)
     _sun(scene, spec)
     _blocks(scene, spec, random.Random(recipe["seed"]))

@@ -37,12 +37,17 @@ def read_payload(f: BinaryIO, dtype: str, count: int) -> np.ndarray:
     return data
 
 
+def finite_flow(flow: np.ndarray) -> np.ndarray:
+    """(H,W) True where both flow components are finite (one pass over the array, not two)."""
+    return np.isfinite(flow[..., 0] + flow[..., 1])
+
+
 def write_flo(path: str | os.PathLike, flow: np.ndarray, invalid: np.ndarray | None = None) -> None:
     """Write flow (H,W,2) in pixels; ``invalid`` (H,W) bool and non-finite pixels become unknown."""
     flow = np.array(flow, dtype="<f4")
     if flow.ndim != 3 or flow.shape[2] != 2:
         raise ValueError(f"flow must be (H,W,2), got {flow.shape}")
-    unknown = ~np.isfinite(flow).all(axis=-1)
+    unknown = ~finite_flow(flow)
     if invalid is not None:
         unknown |= np.asarray(invalid, dtype=bool)
     flow[unknown] = UNKNOWN

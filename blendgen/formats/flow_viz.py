@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 
-from blendgen.formats.flo import UNKNOWN_THRESHOLD
+from blendgen.formats.flo import UNKNOWN_THRESHOLD, finite_flow
 from blendgen.formats.masks import write_png_rgb
 
 # (length, channel held at 255, channel ramped, ramp rises?) for RY, YG, GC, CB, BM, MR; 0=R 1=G 2=B.
@@ -34,18 +34,18 @@ def flow_to_color(flow: np.ndarray, max_radius: float | None = None) -> np.ndarr
     Speeds are divided by ``max_radius`` (default: the largest known speed); beyond 1 the colour
     is darkened to 75%. NaN, inf and |u| or |v| > 1e9 are unknown and shown black.
     """
-    flow = np.asarray(flow, dtype=np.float64)
+    flow = np.asarray(flow, dtype=np.float32)
     if flow.ndim != 3 or flow.shape[2] != 2:
         raise ValueError(f"flow must be (H,W,2), got {flow.shape}")
-    unknown = ~np.isfinite(flow).all(axis=-1) | (np.abs(flow) > UNKNOWN_THRESHOLD).any(axis=-1)
-    u = np.where(unknown, 0.0, flow[..., 0])
-    v = np.where(unknown, 0.0, flow[..., 1])
+    unknown = ~finite_flow(flow) | (np.maximum(np.abs(flow[..., 0]), np.abs(flow[..., 1])) > UNKNOWN_THRESHOLD)
+    u = np.where(unknown, np.float32(0), flow[..., 0])
+    v = np.where(unknown, np.float32(0), flow[..., 1])
     rad = np.hypot(u, v)
     if max_radius is None:
         max_radius = rad.max(initial=0.0)
     rad = rad / (max_radius if max_radius > 0 else 1.0)
 
-    wheel = color_wheel() / 255.0
+    wheel = (color_wheel() / 255.0).astype(np.float32)
     n = len(wheel)
     angle = np.arctan2(-v, -u) / np.pi  # -1..1; +x (u > 0, v = 0) gives -1, the wheel's start
     pos = (angle + 1) / 2 * (n - 1)

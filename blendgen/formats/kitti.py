@@ -7,6 +7,7 @@ import os
 
 import numpy as np
 
+from blendgen.formats.flo import finite_flow
 from blendgen.formats.masks import read_png, write_png
 
 FLOW_SCALE = 64.0
@@ -15,18 +16,20 @@ DISPARITY_SCALE = 256.0
 
 
 def _valid_mask(values: np.ndarray, valid: np.ndarray | None) -> np.ndarray:
-    finite = np.isfinite(values) if values.ndim == 2 else np.isfinite(values).all(axis=-1)
+    finite = np.isfinite(values) if values.ndim == 2 else finite_flow(values)
     return finite if valid is None else finite & np.asarray(valid, dtype=bool)
 
 
 def write_kitti_flow(path: str | os.PathLike, flow: np.ndarray, valid: np.ndarray | None = None) -> None:
     """Write flow (H,W,2); ``valid`` (H,W) bool defaults to the finite pixels. Values are rounded
     to 1/64 px and clipped to [-512, 512 - 1/64]; invalid pixels are written as (0, 0, 0)."""
-    flow = np.asarray(flow, dtype=np.float64)
+    flow = np.asarray(flow, dtype=np.float32)
     if flow.ndim != 3 or flow.shape[2] != 2:
         raise ValueError(f"flow must be (H,W,2), got {flow.shape}")
     ok = _valid_mask(flow, valid)
-    coded = np.clip(np.rint(np.where(ok[..., None], flow, 0.0) * FLOW_SCALE + FLOW_OFFSET), 0, 65535)
+    # round before adding the offset: float32 is exact on the integers, not on 2^15 + fractions
+    steps = np.rint(np.where(ok[..., None], flow, np.float32(0)) * np.float32(FLOW_SCALE))
+    coded = np.clip(steps + np.float32(FLOW_OFFSET), 0, 65535)
     rgb = np.zeros(flow.shape[:2] + (3,), dtype=np.uint16)
     rgb[..., :2] = np.where(ok[..., None], coded, 0)
     rgb[..., 2] = ok

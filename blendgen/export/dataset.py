@@ -1,0 +1,46 @@
+"""Export every rendered sequence of a dataset root, then the files spanning all sequences (COCO, YOLO)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from blendgen.conventions import frame_name
+from blendgen.export.coco import coco_document
+from blendgen.export.files import write_json
+from blendgen.export.sequence import export_sequence
+from blendgen.export.yolo import write_yolo
+from blendgen.formats.masks import read_mask16
+
+
+def export_dataset(root: str | Path, outputs: dict | None = None,
+                   log: Callable[[str], None] = print) -> dict[str, list[str]]:
+    """Export each ``root/renders/<seq>/`` (in name order), then ``annotations/coco_instances.json``
+    and ``yolo/`` over the sequences whose outputs ask for them. ``outputs`` overrides flags of
+    every sequence's recipe. Returns the YOLO splits ({"train": [...], "val": [...]})."""
+    root = Path(root)
+    render_dirs = sorted(p.parent for p in (root / "renders").glob("*/metadata.json"))
+    if not render_dirs:
+        raise FileNotFoundError(f"no rendered sequences under {root / 'renders'}")
+    exports = [export_sequence(d, root, outputs, log) for d in render_dirs]
+    names = [e.name for e in exports]
+    if len(set(names)) != len(names):
+        raise ValueError(f"sequence names must be unique, got {names}")
+
+    def clean_images(labels):
+        clean = root / "training" / "clean" / labels["sequence"]
+        return [clean / f"{frame_name(f)}.png" for f in range(1, labels["frame_count"] + 1)]
+
+    def read_mask(sequence, frame):
+        return read_mask16(root / "training" / "instance_masks" / sequence / f"{frame_name(frame)}.png")
+
+    coco = [e.labels for e in exports if e.outputs["coco"]]
+    if coco:
+        write_json(root / "annotations" / "coco_instances.json", coco_document(coco, read_mask))
+        log(f"COCO: {len(coco)} sequences -> {root / 'annotations' / 'coco_instances.json'}")
+    yolo = [e.labels for e in exports if e.outputs["yolo"]]
+    splits = {"train": [], "val": []}
+    if yolo:
+        splits = write_yolo(root / "yolo", yolo, {labels["sequence"]: clean_images(labels) for labels in yolo})
+        log(f"YOLO: train {splits['train']}, val {splits['val']}")
+    return splits

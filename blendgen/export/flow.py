@@ -1,0 +1,85 @@
+"""Optical flow from the Vector pass, the background's rotation flow, and occlusion masks."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from blendgen.conventions import flow_from_vector_pass
+
+
+def rotation_flow(K: np.ndarray, pose_from: np.ndarray, pose_to: np.ndarray,
+                  width: int, height: int) -> np.ndarray:
+    """Flow (H,W,2) float32 of points at infinite depth between two world_from_camera poses.
+
+    Only the rotation matters at infinity: x' = K R_to^T R_from K^-1 x. Pixels whose ray ends
+    up behind the second camera get NaN (unknown).
+    """
+    K = np.asarray(K, dtype=float)
+    H = K @ pose_to[:3, :3].T @ pose_from[:3, :3] @ np.linalg.inv(K)
+    x = np.arange(width, dtype=float)[None, :]
+    y = np.arange(height, dtype=float)[:, None]
+    den = H[2, 0] * x + (H[2, 1] * y + H[2, 2])
+    behind = den <= 0
+    np.reciprocal(den, out=den)  # in place: this runs twice per frame on full-size arrays
+    u = H[0, 0] * x + (H[0, 1] * y + H[0, 2])
+    u *= den
+    u -= x
+    v = H[1, 0] * x + (H[1, 1] * y + H[1, 2])
+    v *= den
+    v -= y
+    flow = cv2.merge([u.astype(np.float32), v.astype(np.float32)])
+    if behind.any():
+        flow[behind] = np.nan
+    return flow
+
+
+def _with_background(flow, background, K, pose_from, pose_to):
+    """Unknown (NaN) everywhere without a neighbouring frame; rotation flow on the background."""
+    height, width = background.shape
+    if pose_to is None:
+        return np.full_like(flow, np.nan)
+    if background.any():
+        flow = np.where(background[..., None], rotation_flow(K, pose_from, pose_to, width, height), flow)
+    return flow
+
+
+def frame_flows(vector, background, K, pose, pose_prev=None, pose_next=None):
+    """(forward, backward) flow (H,W,2) float32 of one frame; NaN = unknown.
+
+    ``pose_prev`` / ``pose_next`` are the left camera's world_from_camera at t-1 / t+1, None at the
+    sequence ends (so the first backward and the last forward flow are unknown, not zero).
+    """
+    if vector is None:
+        raise ValueError("flow needs the Vector pass")
+    forward, backward = flow_from_vector_pass(vector)
+    return (
+        _with_background(forward, background, K, pose, pose_next),
+        _with_background(backward, background, K, pose, pose_prev),
+    )
+
+
+def known_flow(flow: np.ndarray) -> np.ndarray:
+    """(H,W) bool: both components finite (NaN and inf propagate through the sum)."""
+    return np.isfinite(flow[..., 0] + flow[..., 1])
+
+
+def occlusion_mask(forward: np.ndarray, backward_next: np.ndarray) -> np.ndarray:
+    """Pixels occluded at t+1 (H,W) bool: leaving the frame or forward-backward inconsistent.
+
+    The backward flow of t+1 is sampled bilinearly at x + f; inconsistent where
+    |f + b|^2 > 0.01 (|f|^2 + |b|^2) + 0.5 (Sundaram, Brox & Keutzer 2010). Pixels with unknown
+    forward flow are not marked (the invalid mask covers them).
+    """
+    height, width = forward.shape[:2]
+    valid = known_flow(forward)
+    fu, fv = cv2.split(forward)
+    fu, fv = np.where(valid, fu, np.float32(0)), np.where(valid, fv, np.float32(0))
+    map_x = fu + np.arange(width, dtype=np.float32)[None, :]
+    map_y = fv + np.arange(height, dtype=np.float32)[:, None]
+    bu, bv = cv2.split(cv2.remap(backward_next, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE))
+    leaving = (map_x < -0.5) | (map_x > width - 0.5) | (map_y < -0.5) | (map_y > height - 0.5)
+    su, sv = fu + bu, fv + bv
+    with np.errstate(invalid="ignore"):
+        mismatch = su * su + sv * sv > np.float32(0.01) * (fu * fu + fv * fv + bu * bu + bv * bv) + np.float32(0.5)
+    return valid & (leaving | mismatch | ~np.isfinite(bu + bv))

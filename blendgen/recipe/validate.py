@@ -1,0 +1,311 @@
+"""A small declarative validation engine: specs check a value and return the resolved value.
+
+A spec knows its type, range or choices, whether it is required, its default and whether an
+explicit ``null`` is allowed. :class:`Map` adds unknown keys (with did-you-mean), mutually
+exclusive keys, keys that need each other, "one of these is required", and an optional
+``finish(out, given, path, ctx)`` hook for cross-field resolution. The first error raises a
+one-line :class:`RecipeError` naming file, line and key path.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+import os
+import re
+
+from .errors import RecipeError, format_path, short_repr
+
+
+class Context:
+    """Where values come from: the file shown in errors, its line map and its directory."""
+
+    def __init__(self, file, lines: dict, base_dir: str, load_yaml=None, note: str | None = None):
+        self.file, self.lines, self.base_dir = file, lines, base_dir
+        self.load_yaml, self.note = load_yaml, note
+
+    def line(self, path):
+        path = tuple(path)
+        while path and path not in self.lines:
+            path = path[:-1]
+        return self.lines.get(path)
+
+    def fail(self, path, message: str) -> RecipeError:
+        return RecipeError(message, file=self.file, line=self.line(path), keypath=path, note=self.note)
+
+    def expected(self, path, what: str, got, hint: str = "") -> RecipeError:
+        return self.fail(path, f"expected {what}, got {short_repr(got)}{hint}")
+
+    def load_document(self, abs_path: str, spec, via):
+        """Validate another YAML file (e.g. a trajectory) against ``spec``; errors point into it
+        and mention where it was referenced from."""
+        here = f"referenced from {self.file}" + (f":{self.line(via)}" if self.line(via) else "")
+        here += f" {format_path(via)}"
+        try:
+            data, lines = self.load_yaml(abs_path)
+        except RecipeError as e:
+            e.note = here
+            raise
+        sub = Context(abs_path, lines, os.path.dirname(abs_path), self.load_yaml, note=here)
+        return check(spec, data, (), sub)
+
+
+def _looks_numeric(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _num(x) -> str:
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def check(spec, value, path, ctx: Context):
+    """Validate ``value`` (possibly None) against ``spec``; returns the resolved value."""
+    if value is None:
+        if spec.nullable:
+            return None
+        raise ctx.expected(path, spec.expected(), value)
+    return spec.check(value, tuple(path), ctx)
+
+
+class Spec:
+    plural = "values"
+
+    def __init__(self, *, default=None, required: bool = False, nullable: bool = False,
+                 doc: str = ""):
+        self.default, self.required, self.nullable, self.doc = default, required, nullable, doc
+
+    def replace(self, **changes):
+        new = copy.copy(self)
+        new.__dict__.update(changes)
+        return new
+
+    def expected(self) -> str:
+        raise NotImplementedError
+
+    def check(self, value, path, ctx):
+        raise NotImplementedError
+
+
+class Bool(Spec):
+    plural = "booleans"
+
+    def expected(self):
+        return "true or false"
+
+    def check(self, value, path, ctx):
+        if not isinstance(value, bool):
+            raise ctx.expected(path, self.expected(), value)
+        return value
+
+
+class Num(Spec):
+    """A real number (int or float, finite) with optional bounds; ``lo_open``: lo excluded."""
+
+    noun, plural = "a number", "numbers"
+
+    def __init__(self, lo=None, hi=None, *, lo_open: bool = False, **kw):
+        super().__init__(**kw)
+        self.lo, self.hi, self.lo_open = lo, hi, lo_open
+
+    def type_ok(self, value) -> bool:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+    def expected(self):
+        if self.lo is not None and self.hi is not None:
+            return f"{self.noun} in [{_num(self.lo)}, {_num(self.hi)}]"
+        if self.lo is not None:
+            return f"{self.noun} {'>' if self.lo_open else '>='} {_num(self.lo)}"
+        if self.hi is not None:
+            return f"{self.noun} <= {_num(self.hi)}"
+        return self.noun
+
+    def check(self, value, path, ctx):
+        if not self.type_ok(value):
+            hint = ""
+            if isinstance(value, str) and _looks_numeric(value):
+                hint = " (YAML 1.1 reads this as text: write e.g. 1000 or 1.0e+3)"
+            raise ctx.expected(path, self.expected(), value, hint)
+        if not math.isfinite(value):
+            raise ctx.expected(path, f"a finite {self.noun[2:]}", value)
+        if self.lo is not None and (value < self.lo or (self.lo_open and value == self.lo)):
+            raise ctx.expected(path, self.expected(), value)
+        if self.hi is not None and value > self.hi:
+            raise ctx.expected(path, self.expected(), value)
+        return self.convert(value)
+
+    convert = staticmethod(float)  # resolved numbers are floats (integers stay ints)
+
+
+class Int(Num):
+    noun, plural = "an integer", "integers"
+
+    convert = staticmethod(int)
+
+    def type_ok(self, value) -> bool:
+        return isinstance(value, int) and not isinstance(value, bool)
+
+
+class Str(Spec):
+    """A string, optionally matching ``pattern`` or one of ``choices`` (with did-you-mean)."""
+
+    plural = "strings"
+
+    def __init__(self, *, pattern: str | None = None, choices=None, what: str | None = None, **kw):
+        super().__init__(**kw)
+        self.pattern, self.choices, self.what = pattern, choices, what
+
+    def expected(self):
+        if self.what:
+            return self.what
+        if self.choices:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.pattern:
+            return f"a string matching {self.pattern}"
+        return "a string"
+
+    def check(self, value, path, ctx):
+        if not isinstance(value, str):
+            raise ctx.expected(path, self.expected(), value)
+        if self.choices is not None and value not in self.choices:
+            close = difflib.get_close_matches(value, self.choices, n=1)
+            err = ctx.expected(path, self.expected(), value)
+            if close:
+                err.message += f" (did you mean {close[0]!r}?)"
+            raise err
+        if self.pattern is not None and not re.fullmatch(self.pattern, value):
+            raise ctx.expected(path, self.expected(), value)
+        return value
+
+
+class File(Str):
+    """A path, relative to the file it is written in; must name an existing file. Resolves to
+    an absolute path."""
+
+    def __init__(self, *, suffixes=(), **kw):
+        super().__init__(**kw)
+        self.suffixes = tuple(suffixes)
+
+    def expected(self):
+        kind = " or ".join(self.suffixes)
+        return f"the path of an existing {kind + ' ' if kind else ''}file"
+
+    def check(self, value, path, ctx):
+        if not isinstance(value, str) or not value.strip():
+            raise ctx.expected(path, self.expected(), value)
+        if self.suffixes and not value.lower().endswith(self.suffixes):
+            raise ctx.expected(path, f"a {' or '.join(self.suffixes)} file", value)
+        full = os.path.abspath(os.path.join(ctx.base_dir, os.path.expanduser(value)))
+        if not os.path.isfile(full):
+            raise ctx.fail(path, f"expected {self.expected()}, got {value!r} (no file {full})")
+        return full
+
+
+class Vec(Spec):
+    """A list of exactly ``n`` items, each checked by ``item``."""
+
+    def __init__(self, item: Spec, n: int, **kw):
+        super().__init__(**kw)
+        self.item, self.n = item, n
+
+    def expected(self):
+        return f"a list of {self.n} {self.item.plural}"
+
+    def check(self, value, path, ctx):
+        if not isinstance(value, list) or len(value) != self.n:
+            raise ctx.expected(path, self.expected(), value)
+        return [check(self.item, v, path + (i,), ctx) for i, v in enumerate(value)]
+
+
+class List(Spec):
+    """A list of ``min_len..max_len`` items; ``unique``: a key that must differ between items."""
+
+    def __init__(self, item: Spec, *, min_len: int = 0, max_len: int | None = None,
+                 unique: str | None = None, what: str = "items", **kw):
+        super().__init__(**kw)
+        self.item, self.min_len, self.max_len, self.unique, self.what = item, min_len, max_len, unique, what
+
+    def expected(self):
+        if self.max_len is not None:
+            return f"a list of {self.min_len} to {self.max_len} {self.what}"
+        return f"a list of at least {self.min_len} {self.what}" if self.min_len else f"a list of {self.what}"
+
+    def check(self, value, path, ctx):
+        if not isinstance(value, list):
+            raise ctx.expected(path, self.expected(), value)
+        if len(value) < self.min_len or (self.max_len is not None and len(value) > self.max_len):
+            raise ctx.expected(path, self.expected(), value)
+        out, seen = [], {}
+        for i, v in enumerate(value):
+            item = check(self.item, v, path + (i,), ctx)
+            if self.unique is not None:
+                key = item[self.unique]
+                if key in seen:
+                    raise ctx.fail(path + (i, self.unique),
+                                   f"expected a unique {self.unique}, got {key!r} "
+                                   f"(already used by {format_path(path + (seen[key],))})")
+                seen[key] = i
+            out.append(item)
+        return out
+
+
+class Map(Spec):
+    """A mapping with known ``fields`` (name -> spec, in output order).
+
+    ``exclusive``: pairs of keys that cannot both be given. ``one_of``: groups of which exactly
+    one must be given. ``requires``: key -> other key that must be given with it.
+    ``finish(out, given, path, ctx)``: called with the resolved dict and the set of keys given.
+    Missing keys get their default, resolved through the field's spec (a Map with default {}
+    fills in its own defaults); a missing key whose default is None resolves to None.
+    """
+
+    def __init__(self, fields: dict, *, exclusive=(), one_of=(), requires=None, finish=None,
+                 what: str = "a mapping", **kw):
+        super().__init__(**kw)
+        self.fields, self.exclusive, self.one_of = fields, tuple(exclusive), tuple(one_of)
+        self.requires, self.finish, self.what = dict(requires or {}), finish, what
+
+    def expected(self):
+        return self.what
+
+    def check(self, value, path, ctx):
+        if not isinstance(value, dict):
+            raise ctx.expected(path, self.expected(), value)
+        for key in value:
+            if not isinstance(key, str):
+                raise ctx.fail(path + (key,), f"keys must be strings, got {key!r} (YAML 1.1 reads "
+                               "yes/no/on/off/true/false and numbers as non-strings: quote the key)")
+            if key not in self.fields:
+                close = difflib.get_close_matches(key, list(self.fields), n=1)
+                hint = f"did you mean {close[0]!r}?" if close else \
+                    "expected one of " + ", ".join(self.fields)
+                raise ctx.fail(path + (key,), f"unknown key {key!r} ({hint})")
+        for a, b in self.exclusive:
+            if a in value and b in value:
+                later = b if (ctx.line(path + (b,)) or 0) >= (ctx.line(path + (a,)) or 0) else a
+                raise ctx.fail(path + (later,),
+                               f"expected only one of {a!r} and {b!r}, got both")
+        for group in self.one_of:
+            if not any(k in value for k in group):
+                raise ctx.fail(path, "expected one of " + " or ".join(repr(k) for k in group)
+                               + ", got none")
+        for key, other in self.requires.items():
+            if key in value and other not in value:
+                raise ctx.fail(path + (key,), f"expected {other!r} next to {key!r}, got no {other!r}")
+        out = {}
+        for name, spec in self.fields.items():
+            if name in value:
+                out[name] = check(spec, value[name], path + (name,), ctx)
+            elif spec.required:
+                raise ctx.fail(path + (name,), "required key is missing")
+            elif spec.default is None:
+                out[name] = None
+            else:
+                out[name] = check(spec, copy.deepcopy(spec.default), path + (name,), ctx)
+        if self.finish is not None:
+            out = self.finish(out, set(value), path, ctx)
+        return out
