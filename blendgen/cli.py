@@ -82,11 +82,9 @@ def build_parser():
     export.set_defaults(run=_export)
 
     stats = commands.add_parser("stats", help="MPI-Sintel-style statistics report")
-    stats.add_argument("dataset", type=Path)
-    stats.add_argument("--reference", type=Path, action="append", default=[], help="dataset to compare with")
-    stats.add_argument("-o", "--output", type=Path, help="report folder (default DATASET/stats)")
-    stats.add_argument("--pass", dest="pass_name", choices=["clean", "final"], default="clean")
-    stats.add_argument("--jobs", type=int, default=1)
+    from blendgen.stats import add_arguments as add_stats_arguments
+
+    add_stats_arguments(stats)
     stats.set_defaults(run=_stats)
     return parser
 

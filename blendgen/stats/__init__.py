@@ -1,0 +1,78 @@
+"""`blendgen stats`: an MPI-Sintel-style statistics report of a dataset, compared with reference datasets."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from blendgen.stats.layout import PASSES, StatsError, scan
+
+__all__ = ["StatsError", "add_arguments", "compute_stats", "main_stats"]
+
+
+class Progress:
+    """A plain-text progress bar on stderr, redrawn when the percentage changes."""
+
+    def __init__(self, total: int, width: int = 30):
+        self.total, self.width, self.stream = max(total, 1), width, sys.stderr
+        self.done, self.shown = 0, -1
+
+    def __call__(self, n: int) -> None:
+        self.done += n
+        percent = 100 * self.done // self.total
+        if percent != self.shown:
+            self.shown = percent
+            filled = self.width * self.done // self.total
+            self.stream.write(f"\rstats [{'#' * filled}{'.' * (self.width - filled)}] {percent:3d}% "
+                              f"{self.done}/{self.total} files")
+            self.stream.flush()
+
+    def close(self) -> None:
+        self.stream.write("\n")
+        self.stream.flush()
+
+
+def compute_stats(dataset: Path, references: list[Path], pass_name: str = "clean", jobs: int = 1) -> dict:
+    """The stats.json document of DATASET and its references (a progress bar on stderr meanwhile)."""
+    from blendgen.stats import collect, summary
+
+    if pass_name not in PASSES:
+        raise StatsError(f"--pass {pass_name}: unknown image pass (expected one of {', '.join(PASSES)})")
+    if jobs < 1:
+        raise StatsError(f"--jobs {jobs}: expected a positive number of processes")
+    datasets = [scan(Path(root), pass_name) for root in [dataset, *references]]
+    progress = Progress(sum(seq.file_count() for d in datasets for seq in d.sequences))
+    try:
+        results = collect.collect(datasets, jobs, progress)
+    finally:
+        progress.close()
+    return summary.build(datasets, results, pass_name)
+
+
+def main_stats(dataset: Path, references: list[Path], out_dir: Path | None = None,
+               pass_name: str = "clean", jobs: int = 1) -> int:
+    """Write DATASET's statistics report (compared with each reference) to ``out_dir``
+    (default DATASET/stats) and print a summary table; returns 0. Bad input raises StatsError."""
+    from blendgen.stats import report  # matplotlib loads only when a report is written
+
+    doc = compute_stats(dataset, references, pass_name, jobs)
+    out_dir = Path(out_dir) if out_dir is not None else Path(dataset) / "stats"
+    report.write_report(doc, out_dir)
+    print(report.terminal_summary(doc))
+    for entry in doc["datasets"]:
+        for note in entry["notes"]:
+            print(f"note ({entry['name']}): {note}")
+    print(f"report: {out_dir / 'report.html'}")
+    return 0
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("dataset", type=Path, help="blendgen dataset root (sequences under training/)")
+    parser.add_argument("--reference", type=Path, action="append", default=[], metavar="PATH",
+                        help="reference dataset: a blendgen dataset or an MPI Sintel root (repeatable)")
+    parser.add_argument("-o", "--output", type=Path, default=None, metavar="REPORT_DIR",
+                        help="report folder (default DATASET/stats)")
+    parser.add_argument("--pass", dest="pass_name", choices=PASSES, default="clean",
+                        help="image pass for the image statistics (default clean)")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N", help="processes, one sequence each (default 1)")

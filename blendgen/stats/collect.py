@@ -1,0 +1,204 @@
+"""Streaming accumulation: every frame's arrays go into fixed-size histograms and running sums, and are
+dropped before the next frame is read, so memory does not grow with the number of frames."""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from blendgen.stats.histograms import (
+    COCO_CLASSES, DIRECTION_MIN_SPEED, FAST_FLOW, HISTOGRAMS, coco_class,
+)
+from blendgen.stats.layout import Dataset, Sequence, StatsError
+from blendgen.stats.readers import (
+    read_depth, read_drone_mask, read_flow, read_image, read_objects, read_scene,
+)
+
+
+@dataclass
+class Accumulator:
+    """Histogram counts (HISTOGRAMS keys), float sums and integer counters.
+
+    Counts are integers, so merging is exact; sums are merged in a fixed (sequence) order, so a result
+    does not depend on how sequences were spread over processes."""
+
+    hist: dict[str, np.ndarray] = field(default_factory=dict)
+    sums: dict[str, float] = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=dict)
+
+    def add(self, key: str, values, total: bool = False) -> None:
+        """Histogram ``values`` under ``key``; with ``total`` also add their (finite) sum."""
+        counts = HISTOGRAMS[key].count(values)
+        self.hist[key] = self.hist[key] + counts if key in self.hist else counts
+        if total:
+            values = np.asarray(values, dtype=np.float64)
+            self.sums[key] = self.sums.get(key, 0.0) + float(np.sum(values, where=np.isfinite(values)))
+
+    def tally(self, key: str, n: int) -> None:
+        self.counts[key] = self.counts.get(key, 0) + int(n)
+
+    def merge(self, other: Accumulator) -> None:
+        for key, counts in other.hist.items():
+            self.hist[key] = self.hist[key] + counts if key in self.hist else counts.copy()
+        for key, value in other.sums.items():
+            self.sums[key] = self.sums.get(key, 0.0) + value
+        for key, value in other.counts.items():
+            self.tally(key, value)
+
+
+def add_flow(acc: Accumulator, flow: np.ndarray, drone: np.ndarray | None) -> None:
+    """One forward-flow frame (H,W,2), NaN = unknown; ``drone`` (H,W) bool or None."""
+    u = flow[..., 0].astype(np.float64)
+    v = flow[..., 1].astype(np.float64)
+    speed = np.hypot(u, v)
+    acc.add("flow_u", u)
+    acc.add("flow_v", v)
+    acc.add("flow_speed", speed, total=True)
+    moving = speed >= DIRECTION_MIN_SPEED
+    acc.add("flow_direction", np.degrees(np.arctan2(-v[moving], u[moving])) % 360.0)
+    acc.add("flow_du_dx", np.diff(u, axis=1))
+    acc.add("flow_du_dy", np.diff(u, axis=0))
+    acc.add("flow_dv_dx", np.diff(v, axis=1))
+    acc.add("flow_dv_dy", np.diff(v, axis=0))
+    for limit in FAST_FLOW:
+        acc.tally(f"flow_faster_than_{limit:g}", np.count_nonzero(speed > limit))
+    if drone is not None:
+        acc.add("flow_speed_drone", speed[drone], total=True)
+        acc.add("flow_speed_background", speed[~drone], total=True)
+
+
+def _luminance_luts() -> np.ndarray:
+    """(3, 256): each 8-bit sRGB channel value -> its linear value times its Rec. 709 weight in Y."""
+    c = np.arange(256) / 255.0
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return np.outer([0.2126, 0.7152, 0.0722], linear)
+
+
+Y_FROM_SRGB = _luminance_luts()
+
+
+def lstar(rgb: np.ndarray) -> np.ndarray:
+    """CIE L* (0..100) of 8-bit sRGB pixels (..., 3): sRGB -> linear -> relative luminance Y -> L*."""
+    y = Y_FROM_SRGB[0][rgb[..., 0]]
+    y += Y_FROM_SRGB[1][rgb[..., 1]]
+    y += Y_FROM_SRGB[2][rgb[..., 2]]
+    f = np.cbrt(y)
+    dark = y <= (6.0 / 29.0) ** 3
+    f[dark] = y[dark] * (841.0 / 108.0) + 4.0 / 29.0  # the linear part: y / (3 (6/29)^2) + 4/29
+    f *= 116.0
+    f -= 16.0
+    return f
+
+
+def add_image(acc: Accumulator, rgb: np.ndarray, drone: np.ndarray | None) -> None:
+    """One 8-bit RGB frame (H,W,3)."""
+    lum = lstar(rgb)
+    acc.add("luminance", lum, total=True)
+    acc.add("image_gradient", np.hypot(np.diff(lum, axis=1)[:-1, :], np.diff(lum, axis=0)[:, :-1]))
+    if drone is not None:
+        acc.add("luminance_drone", lum[drone], total=True)
+
+
+def add_depth(acc: Accumulator, depth: np.ndarray, drone: np.ndarray | None) -> None:
+    """One planar depth frame (H,W), metres; non-finite (background) pixels are not counted."""
+    acc.add("depth", depth)
+    if drone is not None:
+        acc.add("depth_drone", depth[drone])
+
+
+def add_objects_frame(acc: Accumulator, records: list[dict], image_area: int) -> list:
+    """One frame's drone records; returns the ids visible in it. Statistics over annotations use only
+    visible drones (visible_pixels > 0)."""
+    visible = [r for r in records if r["visible_pixels"] > 0]
+    acc.add("drones_visible_per_frame", [len(visible)])
+    acc.tally("annotations", len(visible))
+    for name in ("distance", "occlusion", "truncation", "relative_speed"):
+        acc.add(f"drone_{name}", [r[name] for r in visible if r[name] is not None], total=True)
+    areas = [r["box"][2] * r["box"][3] for r in visible if r["box"]]
+    acc.add("drone_box_area", areas)
+    acc.add("drone_box_share", [100.0 * a / image_area for a in areas], total=True)
+    for r in visible:
+        acc.tally(f"coco_{COCO_CLASSES[coco_class(r['visible_pixels'])]}", 1)
+    return [r["id"] for r in visible]
+
+
+@dataclass
+class SequenceResult:
+    name: str
+    acc: Accumulator
+    info: dict  # frames, resolutions, scene, lighting, drones [{id, name, visible_share}]
+
+
+def _objects(seq: Sequence, acc: Accumulator, info: dict) -> None:
+    objects = read_objects(seq.objects)
+    names, visible_frames = {}, {}
+    for frame in range(1, objects.frame_count + 1):
+        records = objects.by_frame.get(frame, [])
+        for r in records:
+            names.setdefault(r["id"], r.get("name"))
+            visible_frames.setdefault(r["id"], 0)
+        for drone_id in add_objects_frame(acc, records, objects.width * objects.height):
+            visible_frames[drone_id] += 1
+    shares = {i: n / objects.frame_count for i, n in visible_frames.items()}
+    acc.add("drone_visible_share", list(shares.values()))
+    info["drones"] = [{"id": i, "name": names[i], "visible_share": shares[i]} for i in sorted(shares)]
+    info["frames"] = max(info["frames"], objects.frame_count)
+    info["resolutions"].add((objects.width, objects.height))
+
+
+def collect_sequence(seq: Sequence, on_file: Callable[[int], None] | None = None) -> SequenceResult:
+    """Accumulate one sequence, frame by frame; ``on_file(n)`` reports files read."""
+    report = on_file or (lambda n: None)
+    acc = Accumulator()
+    scene, lighting = read_scene(seq.metadata)
+    info = {"frames": max(len(seq.flow), len(seq.images), len(seq.depth)), "resolutions": set(),
+            "scene": scene, "lighting": lighting, "drones": []}
+    if seq.objects is not None:
+        _objects(seq, acc, info)
+        report(1)
+    files = {"flow": dict(seq.flow), "image": dict(seq.images), "depth": dict(seq.depth)}
+    steps = (("flow", read_flow, add_flow), ("image", read_image, add_image), ("depth", read_depth, add_depth))
+    for frame in sorted(set().union(*files.values())):
+        drone, shape = None, None
+        for kind, read, add in steps:
+            if frame not in files[kind]:
+                continue
+            data = read(files[kind][frame])
+            if shape is None:
+                shape = data.shape[:2]
+                drone = read_drone_mask(seq.masks, frame, shape)
+                info["resolutions"].add((shape[1], shape[0]))
+            elif data.shape[:2] != shape:
+                raise StatsError(f"{files[kind][frame]}: {data.shape[1]}x{data.shape[0]} px, expected "
+                                 f"{shape[1]}x{shape[0]} like the frame's other files")
+            add(acc, data, drone)
+            report(1)
+    info["resolutions"] = sorted(info["resolutions"])
+    return SequenceResult(seq.name, acc, info)
+
+
+def _collect_task(task: tuple[int, Sequence]) -> tuple[int, SequenceResult]:
+    index, seq = task
+    return index, collect_sequence(seq)
+
+
+def collect(datasets: list[Dataset], jobs: int, progress: Callable[[int], None]) -> list[list[SequenceResult]]:
+    """Every sequence of every dataset, over ``jobs`` processes; results in sequence order."""
+    tasks = [seq for dataset in datasets for seq in dataset.sequences]
+    results: list[SequenceResult | None] = [None] * len(tasks)
+    if jobs <= 1 or len(tasks) <= 1:
+        for i, seq in enumerate(tasks):
+            results[i] = collect_sequence(seq, progress)
+    else:
+        with multiprocessing.get_context("spawn").Pool(min(jobs, len(tasks))) as pool:
+            for i, result in pool.imap_unordered(_collect_task, enumerate(tasks)):
+                results[i] = result
+                progress(tasks[i].file_count())
+    grouped, start = [], 0
+    for dataset in datasets:
+        grouped.append(results[start:start + len(dataset.sequences)])
+        start += len(dataset.sequences)
+    return grouped

@@ -1,0 +1,103 @@
+"""Read one frame file, a sequence's labels or its render metadata; failures become StatsError."""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from blendgen.conventions import frame_name
+from blendgen.formats import dpt, flo, masks
+from blendgen.stats.layout import StatsError
+
+OBJECT_KEYS = ("frame", "id", "visible_pixels", "box", "distance", "occlusion", "truncation", "relative_speed")
+LIGHTING_WORDS = ("sun", "sky", "light", "time")
+
+
+def _read(reader, path: Path, expected: str):
+    try:
+        return reader(path)
+    except (OSError, ValueError) as exc:
+        message = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
+        raise StatsError(f"{message} (expected {expected})") from None
+
+
+def read_flow(path: Path) -> np.ndarray:
+    """(H,W,2) float32 flow, NaN = unknown."""
+    return _read(flo.read_flo, path, "a Middlebury .flo file")
+
+
+def read_image(path: Path) -> np.ndarray:
+    """(H,W,3) uint8 RGB."""
+    return _read(masks.read_png_rgb, path, "an 8-bit RGB PNG")
+
+
+def read_depth(path: Path) -> np.ndarray:
+    """(H,W) float32 depth in metres."""
+    return _read(dpt.read_dpt, path, "a Sintel .dpt file")
+
+
+def read_drone_mask(folder: Path | None, frame: int, shape: tuple[int, int]) -> np.ndarray | None:
+    """(H,W) bool, True on drone pixels, from training/instance_masks/<seq>/; None without masks."""
+    if folder is None:
+        return None
+    path = folder / f"{frame_name(frame)}.png"
+    if not path.is_file():
+        raise StatsError(f"{path}: missing instance mask (expected one per frame in {folder})")
+    ids = _read(masks.read_mask16, path, "a 16-bit instance-id PNG")
+    if ids.shape != shape:
+        raise StatsError(f"{path}: mask is {ids.shape[1]}x{ids.shape[0]}, expected {shape[1]}x{shape[0]}")
+    return ids != 0
+
+
+@dataclass(frozen=True)
+class Objects:
+    """A sequence's drone labels (training/objects/<seq>.json), records grouped by frame."""
+
+    frame_count: int
+    width: int
+    height: int
+    by_frame: dict[int, list[dict]]
+
+
+def read_objects(path: Path) -> Objects:
+    expected = f"JSON with frame_count, width, height and objects[] records with {', '.join(OBJECT_KEYS)}"
+    try:
+        doc = json.loads(path.read_text())
+        by_frame = defaultdict(list)
+        for record in doc["objects"]:
+            missing = [key for key in OBJECT_KEYS if key not in record]
+            if missing:
+                raise KeyError(missing[0])
+            by_frame[int(record["frame"])].append(record)
+        objects = Objects(int(doc["frame_count"]), int(doc["width"]), int(doc["height"]), dict(by_frame))
+        if objects.frame_count < 1 or objects.width < 1 or objects.height < 1:
+            raise ValueError("frame_count, width and height must be positive")
+        return objects
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise StatsError(f"{path}: malformed drone labels ({type(exc).__name__}: {exc}; expected {expected})") from None
+
+
+def _label(value) -> str:
+    return str(value) if value not in (None, "", {}) else "unknown"
+
+
+def read_scene(path: Path | None) -> tuple[str, str]:
+    """(scene, lighting) from renders/<seq>/metadata.json: its "scene" (else recipe.scene.kind) and
+    the recipe's sun/sky settings; "unknown" where absent."""
+    if path is None:
+        return "unknown", "unknown"
+    try:
+        metadata = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise StatsError(f"{path}: unreadable render metadata ({exc}; expected JSON)") from None
+    recipe_scene = (metadata.get("recipe") or {}).get("scene")
+    if not isinstance(recipe_scene, dict):
+        return _label(metadata.get("scene") or recipe_scene), "unknown"
+    lighting = ", ".join(
+        f"{key}={value}" for key, value in sorted(recipe_scene.items()) if any(w in key for w in LIGHTING_WORDS)
+    )
+    return _label(metadata.get("scene") or recipe_scene.get("kind")), _label(lighting)

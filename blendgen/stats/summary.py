@@ -1,0 +1,158 @@
+"""Turn accumulated counts into the stats.json document: histograms with their bin edges, summary numbers
+per sequence and per dataset, and the comparison of the dataset with each reference."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from blendgen import __version__
+from blendgen.stats.collect import Accumulator, SequenceResult
+from blendgen.stats.histograms import (
+    COCO_CLASSES, COCO_LIMITS, DIRECTION_MIN_SPEED, FAST_FLOW, HISTOGRAMS, LUMINANCE_RANGE,
+    jensen_shannon, percentile, wasserstein,
+)
+from blendgen.stats.layout import Dataset
+
+COCO_KEY = "drone_coco_size"
+
+
+def _total(acc: Accumulator, key: str) -> int:
+    return int(acc.hist[key].sum()) if key in acc.hist else 0
+
+
+def _mean(acc: Accumulator, key: str) -> float | None:
+    n = _total(acc, key)
+    return acc.sums[key] / n if n else None
+
+
+def range_keys(key: str) -> tuple[str, str]:
+    """Names of the summary numbers holding the LUMINANCE_RANGE percentiles of ``key``."""
+    return tuple(f"{key}_p{q:02.0f}" for q in LUMINANCE_RANGE)
+
+
+def _percentiles(acc: Accumulator, key: str) -> dict:
+    counts = acc.hist.get(key)
+    return {name: percentile(counts, HISTOGRAMS[key], q) if counts is not None else None
+            for name, q in zip(range_keys(key), LUMINANCE_RANGE)}
+
+
+def numbers(acc: Accumulator) -> dict:
+    """Summary numbers of one sequence or one whole dataset (None where there is no data)."""
+    flow_pixels = _total(acc, "flow_speed")
+    annotations = acc.counts.get("annotations", 0)
+    depth = acc.hist.get("depth")
+    out = {
+        "flow_pixels": flow_pixels,
+        "flow_speed_mean": _mean(acc, "flow_speed"),
+        **{f"flow_share_faster_than_{limit:g}": acc.counts[f"flow_faster_than_{limit:g}"] / flow_pixels
+           if flow_pixels else None for limit in FAST_FLOW},
+        "flow_speed_mean_drone": _mean(acc, "flow_speed_drone"),
+        "flow_speed_mean_background": _mean(acc, "flow_speed_background"),
+        "luminance_mean": _mean(acc, "luminance"),
+        **_percentiles(acc, "luminance"),
+        "luminance_drone_mean": _mean(acc, "luminance_drone"),
+        **_percentiles(acc, "luminance_drone"),
+        "depth_median": percentile(depth, HISTOGRAMS["depth"], 50.0) if depth is not None else None,
+        "annotations": annotations,
+        "drone_distance_mean": _mean(acc, "drone_distance"),
+        "drone_box_share_mean_percent": _mean(acc, "drone_box_share"),
+        "drone_relative_speed_mean": _mean(acc, "drone_relative_speed"),
+    }
+    out.update({f"coco_{c}": acc.counts.get(f"coco_{c}", 0) for c in COCO_CLASSES})
+    return out
+
+
+def _round(values: np.ndarray) -> list[float]:
+    return [float(f"{v:.10g}") for v in values]
+
+
+def histograms(acc: Accumulator) -> dict:
+    """Every non-empty histogram: bin edges, in-range counts and the counts below and above."""
+    out = {}
+    for key, bins in HISTOGRAMS.items():
+        if _total(acc, key) == 0:
+            continue
+        counts = acc.hist[key]
+        out[key] = {"unit": bins.unit, "scale": "log10" if bins.log else "linear", "edges": _round(bins.edges()),
+                    "counts": [int(c) for c in counts[1:-1]], "below": int(counts[0]), "above": int(counts[-1])}
+    coco = [acc.counts.get(f"coco_{c}", 0) for c in COCO_CLASSES]
+    if sum(coco):
+        out[COCO_KEY] = {"unit": "annotations", "classes": list(COCO_CLASSES),
+                         "area_limits_px": list(COCO_LIMITS), "counts": coco}
+    return out
+
+
+def _sequence(result: SequenceResult) -> dict:
+    info = result.info
+    return {"name": result.name, "frames": info["frames"], "resolutions": [f"{w}x{h}" for w, h in info["resolutions"]],
+            "scene": info["scene"], "lighting": info["lighting"], "drones": info["drones"], **numbers(result.acc)}
+
+
+def dataset_entry(name: str, role: str, dataset: Dataset, results: list[SequenceResult]) -> dict:
+    merged = Accumulator()
+    for result in results:  # always in sequence order: float sums come out the same for any --jobs
+        merged.merge(result.acc)
+    sequences = [_sequence(r) for r in results]
+    summary = {
+        "sequences": len(results),
+        "frames": sum(s["frames"] for s in sequences),
+        "resolutions": sorted({res for s in sequences for res in s["resolutions"]}),
+        "drones": sum(len(s["drones"]) for s in sequences),
+        "scenes": sorted({s["scene"] for s in sequences}),
+        "lighting": sorted({s["lighting"] for s in sequences}),
+        **numbers(merged),
+    }
+    return {"name": name, "role": role, "path": str(dataset.root), "layout": dataset.layout,
+            "notes": list(dataset.notes), "summary": summary, "sequences": sequences,
+            "histograms": histograms(merged)}
+
+
+def compare(dataset: dict, reference: dict) -> dict:
+    """JSD (base 2) and EMD of every histogram the two have in common, on the shared fixed bins."""
+    statistics, missing = {}, {dataset["name"]: [], reference["name"]: []}
+    for key in [*HISTOGRAMS, COCO_KEY]:
+        sides = [entry["histograms"].get(key) for entry in (dataset, reference)]
+        if None in sides:
+            if sides != [None, None]:
+                missing[dataset["name"] if sides[0] is None else reference["name"]].append(key)
+            continue
+        p, q = (side["counts"] for side in sides)
+        emd = wasserstein(p, q, HISTOGRAMS[key]) if key in HISTOGRAMS else None
+        statistics[key] = {"jsd": jensen_shannon(p, q), "emd": emd, "emd_unit": sides[0]["unit"]}
+    notes = [f"not compared, no data in {name}: {', '.join(keys)}" for name, keys in missing.items() if keys]
+    return {"dataset": dataset["name"], "reference": reference["name"], "statistics": statistics, "notes": notes}
+
+
+def _names(datasets: list[Dataset]) -> list[str]:
+    names = []
+    for dataset in datasets:
+        base = dataset.root.resolve().name or str(dataset.root)
+        name, k = base, 2
+        while name in names:
+            name, k = f"{base} ({k})", k + 1
+        names.append(name)
+    return names
+
+
+def build(datasets: list[Dataset], results: list[list[SequenceResult]], pass_name: str) -> dict:
+    """The stats.json document; ``datasets[0]`` is the dataset, the others references."""
+    entries = [
+        dataset_entry(name, "dataset" if i == 0 else "reference", dataset, seq_results)
+        for i, (name, dataset, seq_results) in enumerate(zip(_names(datasets), datasets, results))
+    ]
+    return {
+        "tool": "blendgen stats",
+        "blendgen_version": __version__,
+        "pass": pass_name,
+        "conventions": {
+            "flow_direction": "degrees, atan2(-v, u): 0 = +x (right), counter-clockwise as seen on screen; "
+                              f"pixels slower than {DIRECTION_MIN_SPEED:g} px/frame left out",
+            "bins": "fixed (blendgen/stats/histograms.py); [a, b) except the last bin, which includes b; "
+                    "'below'/'above' count finite values outside the edges; JSD and EMD use the in-range counts",
+            "luminance": "CIE L* of sRGB pixels (Rec. 709 Y); ranges are the "
+                         f"{LUMINANCE_RANGE[0]:g}th-{LUMINANCE_RANGE[1]:g}th percentiles, interpolated in 1-L* bins",
+            "drones": "annotation statistics use visible drones (visible_pixels > 0); COCO size by visible_pixels",
+        },
+        "datasets": entries,
+        "comparisons": [compare(entries[0], reference) for reference in entries[1:]],
+    }
