@@ -1,4 +1,4 @@
-# Demo sequence: a ZED-like stereo camera on a tripod watches three drones in a field.
+# Demo sequence: a ZED-like stereo camera, carried slowly forward, watches three drones in a field.
 # Every key is documented in README.md, "Recipe reference". Paths are relative to this file.
 name: demo              # sequence name: output folders are named after it
 seed: 7                 # random seed (procedural textures, stereo-matching noise, ...)
@@ -13,8 +13,10 @@ scene:
 
 camera:
   preset: zed           # ZED stereo: sensor 5.376 mm, focal 2.94 mm (700 px at 1280 wide), 12 cm baseline
-  position: [0, -6, 1.5]  # metres, world frame (z up)
-  look_at: [0, 0, 1.5]    # looks along +y, level
+  flight:                 # the observer flies too: 0.6 m forward and 10 cm up over the second
+    points: [[0, -6.6, 1.45], [0, -6.0, 1.55]]  # metres, world frame (z up)
+    smooth: false         # a straight segment
+  look_at: [0, 0, 1.5]    # keeps looking at this point (along +y)
 
 drones:
   - name: alpha

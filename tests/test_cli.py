@@ -40,3 +40,37 @@ def test_preview_overrides(tmp_path):
     assert meta["recipe"]["render"]["samples"] == 1
     assert sorted(p.name for p in (tmp_path / "out" / "renders" / "tiny" / "left").iterdir()) == [
         "frame_0001.exr", "frame_0001.png", "frame_0002.exr", "frame_0002.png"]
+
+
+@pytest.mark.render
+def test_export_of_an_incomplete_render_fails_in_one_line_before_writing(tmp_path, tiny_render):
+    import shutil
+
+    _, render_dir = tiny_render
+    copy = tmp_path / "renders" / "tiny"
+    shutil.copytree(render_dir, copy)
+    (copy / "right" / "frame_0003.exr").unlink()
+    result = blendgen("export", tmp_path, check=False)
+    assert result.returncode == 2
+    (line,) = result.stderr.strip().splitlines()
+    assert "right/frame_0003.exr: missing" in line
+    assert not (tmp_path / "training").exists()
+
+
+@pytest.mark.render
+def test_same_recipe_and_seed_give_the_same_scene_and_labels(tmp_path):
+    import numpy as np
+
+    from blendgen.exr import read_passes
+
+    recipe = write_recipe(tmp_path, tiny_recipe(frames=2, resolution=[64, 48], render={"samples": 1}))
+    for run in ("a", "b"):
+        blendgen("render", recipe, "-o", tmp_path / run)
+    a, b = (tmp_path / run for run in ("a", "b"))
+    assert load_metadata(a / "renders" / "tiny") == load_metadata(b / "renders" / "tiny")
+    assert (a / "training/objects/tiny.json").read_bytes() == (b / "training/objects/tiny.json").read_bytes()
+    for frame in (1, 2):
+        pa, pb = (read_passes(root / "renders/tiny/left" / f"frame_000{frame}.exr") for root in (a, b))
+        np.testing.assert_array_equal(pa.index, pb.index)
+        np.testing.assert_array_equal(pa.depth, pb.depth)
+        np.testing.assert_array_equal(pa.vector, pb.vector)

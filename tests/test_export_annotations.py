@@ -1,23 +1,19 @@
 """Dataset-wide export and the annotation formats, checked with their own evaluators."""
 
-import contextlib
-import io
 import json
 
 import cv2
-import motmetrics as mm
 import numpy as np
 import pytest
 import synthetic as syn
 import yaml
 from pycocotools import mask as mask_utils
-from pycocotools.coco import COCO
-from pycocotools.cocoeval import COCOeval
 
 from blendgen.export import export_dataset
 from blendgen.export.files import place_rgb_png
 from blendgen.export.outputs import resolve_outputs
 from blendgen.export.yolo import split_sequences
+from evaluators import coco_self_ap, mot_self_scores
 
 FAST = {"flow": False, "stereo_matching": False}
 
@@ -46,17 +42,10 @@ def labels(root, seq):
 
 def test_coco_loads_and_evaluates_perfectly_against_itself(dataset):
     root, _ = dataset
-    with contextlib.redirect_stdout(io.StringIO()):
-        gt = COCO(str(root / "annotations" / "coco_instances.json"))
-        assert len(gt.getImgIds()) == 4 + 2 and gt.loadCats([1])[0]["name"] == "drone"
-        anns = gt.loadAnns(gt.getAnnIds())
-        for iou_type in ("bbox", "segm"):
-            detections = gt.loadRes([{**a, "score": 1.0} for a in anns])
-            evaluation = COCOeval(gt, detections, iou_type)
-            evaluation.evaluate()
-            evaluation.accumulate()
-            evaluation.summarize()
-            assert evaluation.stats[0] == pytest.approx(1.0)
+    for iou_type in ("bbox", "segm"):
+        gt, ap = coco_self_ap(root / "annotations" / "coco_instances.json", iou_type)
+        assert ap == pytest.approx(1.0)
+    assert len(gt.getImgIds()) == 4 + 2 and gt.loadCats([1])[0]["name"] == "drone"
     image = gt.loadImgs([1])[0]
     assert image["file_name"] == "training/clean/alpha_seq/frame_0001.png" and (root / image["file_name"]).exists()
     assert image["sequence"] == "alpha_seq" and image["frame"] == 1
@@ -71,12 +60,7 @@ def test_coco_loads_and_evaluates_perfectly_against_itself(dataset):
 def test_mot_ground_truth_scores_perfectly_against_itself(dataset):
     root, _ = dataset
     gt_path = root / "mot" / "alpha_seq" / "gt" / "gt.txt"
-    gt = mm.io.loadtxt(str(gt_path), fmt="mot15-2D")
-    tracks = mm.io.loadtxt(str(gt_path), fmt="mot15-2D")
-    accumulator = mm.utils.compare_to_groundtruth(gt, tracks, "iou", distth=0.5)
-    summary = mm.metrics.create().compute(accumulator, metrics=["mota", "idf1", "num_frames"], name="s")
-    assert summary["mota"].iloc[0] == 1.0 and summary["idf1"].iloc[0] == 1.0
-    assert summary["num_frames"].iloc[0] == 4
+    assert mot_self_scores(gt_path) == (1.0, 1.0, 4)
     row = gt_path.read_text().splitlines()[0].split(",")
     assert row[0] == "1" and row[6:8] == ["1", "1"]
     seqinfo = (root / "mot" / "alpha_seq" / "seqinfo.ini").read_text()

@@ -9,6 +9,7 @@ from blendgen.conventions import frame_name
 from blendgen.export.coco import coco_document
 from blendgen.export.files import write_json
 from blendgen.export.sequence import export_sequence
+from blendgen.export.source import ExportError
 from blendgen.export.yolo import write_yolo
 from blendgen.formats.masks import read_mask16
 
@@ -21,11 +22,11 @@ def export_dataset(root: str | Path, outputs: dict | None = None,
     root = Path(root)
     render_dirs = sorted(p.parent for p in (root / "renders").glob("*/metadata.json"))
     if not render_dirs:
-        raise FileNotFoundError(f"no rendered sequences under {root / 'renders'}")
+        raise ExportError(f"{root / 'renders'}: no rendered sequences (expected <seq>/metadata.json)")
     exports = [export_sequence(d, root, outputs, log) for d in render_dirs]
     names = [e.name for e in exports]
     if len(set(names)) != len(names):
-        raise ValueError(f"sequence names must be unique, got {names}")
+        raise ExportError(f"{root}: sequence names must be unique, got {names}")
 
     def clean_images(labels):
         clean = root / "training" / "clean" / labels["sequence"]

@@ -6,6 +6,7 @@ import cv2
 import numpy as np
 
 from blendgen.conventions import flow_from_vector_pass
+from blendgen.export.source import ExportError
 
 
 def rotation_flow(K: np.ndarray, pose_from: np.ndarray, pose_to: np.ndarray,
@@ -51,7 +52,7 @@ def frame_flows(vector, background, K, pose, pose_prev=None, pose_next=None):
     sequence ends (so the first backward and the last forward flow are unknown, not zero).
     """
     if vector is None:
-        raise ValueError("flow needs the Vector pass")
+        raise ExportError("flow needs the Vector pass in the render EXRs")
     forward, backward = flow_from_vector_pass(vector)
     return (
         _with_background(forward, background, K, pose, pose_next),

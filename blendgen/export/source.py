@@ -8,7 +8,12 @@ from pathlib import Path
 import numpy as np
 
 from blendgen.conventions import frame_name
+from blendgen.errors import UserError
 from blendgen.export.files import read_json
+
+
+class ExportError(UserError):
+    """A render folder that cannot be exported (missing or inconsistent files)."""
 
 
 @dataclass
@@ -22,8 +27,14 @@ class RenderedSequence:
         metadata = read_json(directory / "metadata.json")
         numbers = [f["frame"] for f in metadata["frames"]]
         if numbers != list(range(1, len(numbers) + 1)):
-            raise ValueError(f"{directory}: frames must be numbered 1..N in order, got {numbers[:5]}...")
-        return cls(directory, metadata)
+            raise ExportError(f"{directory}: frames must be numbered 1..N in order, got {numbers[:5]}...")
+        sequence = cls(directory, metadata)
+        for frame in numbers:  # check everything before writing anything
+            for view in metadata["views"]:
+                for path in (sequence.exr(view, frame), sequence.png(view, frame)):
+                    if not path.is_file():
+                        raise ExportError(f"{path}: missing (expected a render of frame {frame}, view {view})")
+        return sequence
 
     @property
     def name(self) -> str:

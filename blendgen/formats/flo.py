@@ -29,6 +29,22 @@ def read_tagged_header(f: BinaryIO) -> tuple[int, int]:
     return width, height
 
 
+def write_tagged(path: str | os.PathLike, array: np.ndarray) -> None:
+    """Write a float32 (H,W) or (H,W,C) image after the tag header (.flo, .dpt)."""
+    h, w = array.shape[:2]
+    with atomic_write(path) as tmp, open(tmp, "wb") as f:
+        f.write(tagged_header(w, h))
+        f.write(np.ascontiguousarray(array, dtype="<f4").tobytes())
+
+
+def read_tagged(path: str | os.PathLike, channels: int) -> np.ndarray:
+    """Read a tagged float32 image as (H,W) (one channel) or (H,W,C)."""
+    with open(path, "rb") as f:
+        w, h = read_tagged_header(f)
+        data = read_payload(f, "<f4", w * h * channels).astype(np.float32)
+    return data.reshape((h, w) if channels == 1 else (h, w, channels))
+
+
 def read_payload(f: BinaryIO, dtype: str, count: int) -> np.ndarray:
     """Read exactly ``count`` values, failing on a truncated file."""
     data = np.frombuffer(f.read(), dtype)
@@ -51,16 +67,11 @@ def write_flo(path: str | os.PathLike, flow: np.ndarray, invalid: np.ndarray | N
     if invalid is not None:
         unknown |= np.asarray(invalid, dtype=bool)
     flow[unknown] = UNKNOWN
-    h, w = flow.shape[:2]
-    with atomic_write(path) as tmp, open(tmp, "wb") as f:
-        f.write(tagged_header(w, h))
-        f.write(flow.tobytes())
+    write_tagged(path, flow)
 
 
 def read_flo(path: str | os.PathLike) -> np.ndarray:
     """Read a .flo file as (H,W,2) float32; unknown pixels are NaN (both components)."""
-    with open(path, "rb") as f:
-        w, h = read_tagged_header(f)
-        flow = read_payload(f, "<f4", w * h * 2).reshape(h, w, 2).astype(np.float32)
+    flow = read_tagged(path, 2)
     flow[(np.abs(flow) > UNKNOWN_THRESHOLD).any(axis=-1)] = np.nan
     return flow

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 
+import cv2
 import numpy as np
 
 from blendgen.formats.flo import UNKNOWN_THRESHOLD, finite_flow
@@ -28,6 +29,24 @@ def color_wheel() -> np.ndarray:
     return np.concatenate(segments)
 
 
+_ANGLE_STEPS = 4096  # directions are looked up in a table: at most 2*pi/4096 rad off, below one colour level
+
+
+def _direction_table() -> np.ndarray:
+    """(4096,3) wheel colour (0..1) for directions theta = atan2(-v, -u) in [0, 2*pi), Middlebury's interpolation."""
+    wheel = color_wheel() / 255.0
+    n = len(wheel)
+    theta = (np.arange(_ANGLE_STEPS) + 0.5) * (2 * np.pi / _ANGLE_STEPS)
+    angle = np.where(theta < np.pi, theta, theta - 2 * np.pi) / np.pi  # -1..1; +x (u > 0) gives -1
+    pos = (angle + 1) / 2 * (n - 1)
+    k0 = np.floor(pos).astype(int)
+    frac = (pos - k0)[:, None]
+    return ((1 - frac) * wheel[k0] + frac * wheel[(k0 + 1) % n]).astype(np.float32)
+
+
+_DIRECTIONS = _direction_table()
+
+
 def flow_to_color(flow: np.ndarray, max_radius: float | None = None) -> np.ndarray:
     """Colour-code flow (H,W,2) as uint8 RGB (H,W,3).
 
@@ -40,22 +59,15 @@ def flow_to_color(flow: np.ndarray, max_radius: float | None = None) -> np.ndarr
     unknown = ~finite_flow(flow) | (np.maximum(np.abs(flow[..., 0]), np.abs(flow[..., 1])) > UNKNOWN_THRESHOLD)
     u = np.where(unknown, np.float32(0), flow[..., 0])
     v = np.where(unknown, np.float32(0), flow[..., 1])
-    rad = np.hypot(u, v)
+    rad, theta = cv2.cartToPolar(-u, -v)  # theta in [0, 2*pi)
     if max_radius is None:
-        max_radius = rad.max(initial=0.0)
-    rad = rad / (max_radius if max_radius > 0 else 1.0)
-
-    wheel = (color_wheel() / 255.0).astype(np.float32)
-    n = len(wheel)
-    angle = np.arctan2(-v, -u) / np.pi  # -1..1; +x (u > 0, v = 0) gives -1, the wheel's start
-    pos = (angle + 1) / 2 * (n - 1)
-    k0 = np.floor(pos).astype(int)
-    k1 = (k0 + 1) % n
-    frac = (pos - k0)[..., None]
-    col = (1 - frac) * wheel[k0] + frac * wheel[k1]
+        max_radius = float(rad.max(initial=0.0))
+    rad /= np.float32(max_radius if max_radius > 0 else 1.0)
+    step = np.minimum((theta * np.float32(_ANGLE_STEPS / (2 * np.pi))).astype(np.intp), _ANGLE_STEPS - 1)
+    col = _DIRECTIONS[step]
     small = (rad <= 1)[..., None]
-    col = np.where(small, 1 - rad[..., None] * (1 - col), col * 0.75)
-    rgb = np.floor(255 * col).astype(np.uint8)
+    col = np.where(small, 1 - rad[..., None] * (1 - col), col * np.float32(0.75))
+    rgb = (np.float32(255) * col).astype(np.uint8)  # truncation = floor for these non-negative values
     rgb[unknown] = 0
     return rgb
 

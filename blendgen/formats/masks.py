@@ -11,10 +11,14 @@ import numpy as np
 from blendgen.atomic import atomic_write
 
 
+# zlib level 1: several times faster than OpenCV's default (3) on flow and mask images, a few % larger
+PNG_COMPRESSION = [cv2.IMWRITE_PNG_COMPRESSION, 1]
+
+
 def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
     """Write an array as PNG exactly as given (OpenCV channel order: BGR)."""
     with atomic_write(path) as tmp:
-        if not cv2.imwrite(str(tmp), np.ascontiguousarray(image)):
+        if not cv2.imwrite(str(tmp), np.ascontiguousarray(image), PNG_COMPRESSION):
             raise OSError(f"OpenCV could not write {path}")
 
 
