@@ -65,7 +65,7 @@ def test_atomic_write_error_leaves_nothing_and_keeps_existing_file(tmp_path):
 
 
 def test_writer_failing_midway_leaves_no_file(tmp_path, monkeypatch):
-    def failing_imwrite(path, image):
+    def failing_imwrite(path, image, params=()):
         open(path, "wb").write(b"half a png")
         return False
 
