@@ -58,8 +58,9 @@ def test_demo_resolves():
     assert (cam["focal_length"], cam["sensor_width"], cam["baseline"]) == (2.94, 5.376, 0.12)
     assert cam["focal_length"] / cam["sensor_width"] * 1280 == pytest.approx(700.0)
     assert cam["fov"] == pytest.approx(math.degrees(2 * math.atan(5.376 / 2 / 2.94)))
-    assert cam["position"] == [0, -6, 1.5] and cam["look_at"] == [0, 0, 1.5]
-    assert cam["rotation"] is None and cam["flight"] is None and cam["clip"] == [0.05, 1000]
+    assert cam["position"] is None and cam["look_at"] == [0, 0, 1.5]  # the observer flies, tracking a point
+    assert cam["flight"]["points"] == [[0, -6.6, 1.45], [0, -6.0, 1.55]] and cam["flight"]["smooth"] is False
+    assert cam["rotation"] is None and cam["clip"] == [0.05, 1000]
     assert r["scene"] == {"kind": "field", "objects": [], "ground_size": 200, "sun_elevation": 40, "sun_azimuth": 135,
                           "sun_strength": 3.0, "sky_strength": 1.0, "ground_color": [0.18, 0.22, 0.12]}
     assert r["render"] == {"engine": "cycles", "samples": 8, "device": "cpu", "denoise": False,
@@ -80,14 +81,6 @@ def test_demo_resolves():
     alpha = r["drones"][0]["flight"]["points"]
     assert alpha == [[round(x, 9), round(y - 6, 9), round(z, 9)] for x, y, z in head_on]
     assert r["drones"][2]["flight"]["speed"] == 3.0 and r["drones"][2]["flight"]["end"] is None
-
-
-def test_demo_drones_stay_between_2_and_6_m():
-    r = load_recipe(DEMO)
-    cam = r["camera"]["position"]
-    for d in r["drones"]:
-        for p in d["flight"]["points"]:
-            assert 2.0 <= math.dist(p, cam) <= 6.0, (d["name"], p)
 
 
 def test_defaults_and_absolute_paths(tmp_path):
@@ -118,7 +111,8 @@ def test_defaults_and_absolute_paths(tmp_path):
     assert d["library"] == str(tmp_path / "models.blend") and os.path.isabs(d["library"])
     assert (d["model"], d["collection"], d["rpm"], d["color"]) == (None, "quad", 9000, [0.8, 0.1, 0.1])
     assert d["flight"] == {"points": [[1, 0, 1], [1, 5, 1]], "smooth": False, "speed": None,
-                           "start": 0, "end": 1, "easing": "linear"}
+                           "start": 0, "end": 1, "easing": "linear", "profile": None, "yaw": None,
+                           "encounter": None, "csv": None}
 
 
 def test_ardrone_preset(tmp_path):
@@ -186,7 +180,8 @@ def test_error_lines(tmp_path, extra, expected):
      r"r\.yaml:5: drones\[0\]\.flight\.points: expected only one of 'path' and 'points', got both"),
     ("{points: [[0, 0, 1], [1, 0, 1]], speed: 2, end: 0.5}",
      r"r\.yaml:5: drones\[0\]\.flight\.end: expected only one of 'speed' and 'end', got both"),
-    ("{speed: 2}", r"r\.yaml:5: drones\[0\]\.flight: expected one of 'path' or 'points', got none"),
+    ("{speed: 2}", r"r\.yaml:5: drones\[0\]\.flight: expected one of 'path' or 'points' or "
+                       r"'encounter' or 'csv', got none"),
     ("{points: [[0, 0, 1]]}", r"r\.yaml:5: drones\[0\]\.flight\.points: expected a list of at least 2 "
                               r"\[x, y, z\] points, got \[\[0, 0, 1\]\]"),
     ("{points: [[0, 0, 1], [0, 0]]}", r"r\.yaml:5: drones\[0\]\.flight\.points\[1\]: expected a list of 3 numbers, got \[0, 0\]"),

@@ -161,3 +161,26 @@ def test_velocity_is_the_derivative_of_the_camera_frame_position(tiny_render):
     # alpha flies a straight line at constant speed past a still camera
     expected = np.diff(positions, axis=0).mean(axis=0) * meta["fps"]
     assert np.allclose(velocities, expected, atol=1e-3)
+
+
+def test_demo_renders_every_frame_with_all_drones_in_view(tmp_path):
+    from conftest import REPO, blendgen
+
+    # full length, tiny images: the geometry (metadata) does not depend on the resolution
+    blendgen("render", REPO / "recipes" / "demo.yaml", "-o", tmp_path, "--resolution", "64x48",
+             "--samples", "1", "--no-export")
+    render_dir = tmp_path / "renders" / "demo"
+    meta = load_metadata(render_dir)
+    assert meta["frame_count"] == 24 and meta["views"] == ["left", "right"] and len(meta["drones"]) == 3
+    for frame in range(1, 25):
+        for view in ("left", "right"):
+            stem = render_dir / view / conventions.frame_name(frame)
+            passes = read_passes(stem.with_suffix(".exr"))
+            assert passes.rgb is not None and passes.vector is not None
+            assert stem.with_suffix(".png").is_file()
+    K = np.array(meta["intrinsics"]["left"])
+    for frame in meta["frames"]:
+        for drone in frame["drones"]:
+            x, y = conventions.project(K, np.array([drone["position"]]))[0]
+            assert 1.5 < np.linalg.norm(drone["position"]) < 7.0
+            assert 0 <= x < 64 and 0 <= y < 48, (frame["frame"], drone["id"])
