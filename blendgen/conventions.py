@@ -39,6 +39,11 @@ def frame_name(frame: int) -> str:
     return f"frame_{frame:04d}"
 
 
+def final_name(frame: int) -> str:
+    """File name of a frame's motion-blurred final-pass image in ``renders/<seq>/<view>/``."""
+    return f"final_{frame:04d}.png"
+
+
 def focal_length_px(focal_mm: float, sensor_width_mm: float, width: int) -> float:
     """Focal length in pixels of a camera whose sensor width spans the image width (square pixels)."""
     return focal_mm / sensor_width_mm * width

@@ -74,3 +74,15 @@ def test_same_recipe_and_seed_give_the_same_scene_and_labels(tmp_path):
         np.testing.assert_array_equal(pa.index, pb.index)
         np.testing.assert_array_equal(pa.depth, pb.depth)
         np.testing.assert_array_equal(pa.vector, pb.vector)
+
+
+@pytest.mark.render
+def test_gpu_request_renders_on_a_gpu_or_falls_back_to_the_cpu_with_a_warning(tmp_path):
+    recipe = write_recipe(tmp_path, tiny_recipe(frames=2, resolution=[32, 24], render={"samples": 1, "device": "gpu"}))
+    result = blendgen("render", recipe, "-o", tmp_path / "out", "--no-export")
+    warned = "warning: render.device is 'gpu' but no GPU is available; rendering on the CPU" in result.stderr
+    if " on the CPU" in result.stdout:
+        assert warned
+    else:
+        assert " on the GPU (" in result.stdout and not warned
+    assert (tmp_path / "out" / "renders" / "tiny" / "right" / "frame_0002.exr").exists()

@@ -14,7 +14,6 @@ import pytest
 
 from blendgen import conventions
 from blendgen.exr import read_passes
-from blendgen.export import export_dataset
 from blendgen.formats.dpt import read_dpt
 from blendgen.formats.pfm import read_pfm
 from blendgen.formats.sintel_disparity import read_sintel_disparity

@@ -61,11 +61,13 @@ def test_demo_resolves():
     assert cam["position"] is None and cam["look_at"] == [0, 0, 1.5]  # the observer flies, tracking a point
     assert cam["flight"]["points"] == [[0, -6.6, 1.45], [0, -6.0, 1.55]] and cam["flight"]["smooth"] is False
     assert cam["rotation"] is None and cam["clip"] == [0.05, 1000]
-    assert r["scene"] == {"kind": "field", "objects": [], "ground_size": 200, "sun_elevation": 40, "sun_azimuth": 135,
-                          "sun_strength": 3.0, "sky_strength": 1.0, "ground_color": [0.18, 0.22, 0.12]}
+    assert r["scene"] == {"kind": "field", "objects": [], "ground_size": 200, "time_of_day": None,
+                          "sun_elevation": 40, "sun_azimuth": 135, "sun_strength": 3.0, "sky_strength": 1.0,
+                          "ground_color": [0.18, 0.22, 0.12], "hdri": None, "hdri_strength": 1.0}
     assert r["render"] == {"engine": "cycles", "samples": 8, "device": "cpu", "denoise": False,
                            "persistent_data": True, "view_transform": "Standard", "exposure": 0,
-                           "film_transparent": False}
+                           "film_transparent": False,
+                           "final": {"enabled": False, "shutter": 0.5, "noise": 0, "exposure_jitter": 0}}
     assert all(r["outputs"].values()) and len(r["outputs"]) == 12  # stereo: disparity too
     models = [d["model"] for d in r["drones"]]
     assert sorted(models) == ["large_quad", "micro_quad", "micro_quad"]
@@ -74,7 +76,7 @@ def test_demo_resolves():
     for d in r["drones"]:
         assert d["library"] is None and d["collection"] is None
         f = d["flight"]
-        assert set(f) == {"points", "smooth", "speed", "start", "end", "easing"}
+        assert set(f) == {"points", "smooth", "speed", "start", "end", "easing", "profile", "yaw", "encounter", "csv"}
         assert len(f["points"]) >= 2 and all(len(p) == 3 for p in f["points"])
     # trajectory file inlined with the offset applied
     head_on = yaml.safe_load((REPO / "trajectories" / "head_on.yaml").read_text())["points"]
@@ -153,7 +155,7 @@ def test_overrides(tmp_path):
     ("fps: 1e3\n", r"r\.yaml:6: fps: expected a number > 0, got '1e3' \(YAML 1\.1 reads this as text.*"),
     ("resolution: [320, 4]\n", r"r\.yaml:6: resolution\[1\]: expected an integer in \[8, 8192\], got 4"),
     ("scene:\n  sun_elevation: 95\n", r"r\.yaml:7: scene\.sun_elevation: expected a number in \[-90, 90\], got 95"),
-    ("scene: {kind: feild}\n", r"r\.yaml:6: scene\.kind: expected one of 'field', 'empty', got 'feild' \(did you mean 'field'\?\)"),
+    ("scene: {kind: feild}\n", r"r\.yaml:6: scene\.kind: expected one of 'field', 'urban', 'lab', 'corridor', 'blend', 'empty', got 'feild' \(did you mean 'field'\?\)"),
     ("camera:\n  focal_length: 20\n  fov: 50\n",
      r"r\.yaml:8: camera\.fov: expected only one of 'focal_length' and 'fov', got both"),
     ("camera:\n  clip: [5, 1]\n", r"r\.yaml:7: camera\.clip: expected \[near, far\] with near < far, got \[5\.0, 1\.0\]"),

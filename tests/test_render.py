@@ -128,7 +128,7 @@ def test_drone_position_is_the_path_point(tiny_render):
     from blendgen.blender.flight import path_polyline
 
     meta = load_metadata(render_dir)
-    n, fps = meta["frame_count"], meta["fps"]
+    n = meta["frame_count"]
     specs = {d["name"]: d for d in meta["recipe"]["drones"]}
     for drone in meta["drones"]:
         flight = specs[drone["name"]]["flight"]

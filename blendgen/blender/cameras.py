@@ -42,8 +42,10 @@ def add_observer(scene, recipe):
         curve = flight.make_path("observer_path", path["points"], path["smooth"], scene.collection)
         follow = flight.fly(rig, curve, path, recipe["fps"], recipe["frames"],
                             forward_axis="TRACK_NEGATIVE_Z", up_axis="UP_Y")
-        # looking along the path unless a target (Track To) or a fixed rotation is given
-        follow.use_curve_follow = look_at is None and rotation is None
+        # looking along the path unless a target (Track To), a fixed rotation or a recorded yaw is given
+        follow.use_curve_follow = look_at is None and rotation is None and path["yaw"] is None
+        if path["yaw"] is not None:
+            rig.rotation_euler.x = math.pi / 2  # level; fly() keys the heading (Z)
         if look_at is not None:
             target = bpy.data.objects.new("observer_target", None)
             target.location = look_at

@@ -43,3 +43,16 @@ def use_png(image_settings):
     image_settings.color_mode = "RGB"
     image_settings.color_depth = "8"
     image_settings.compression = 15
+
+
+# the physical Sky Texture model of each version, with its radiance relative to 4.5's NISHITA
+# (5.0's multiple-scattering sky is about twice as bright at the same strength)
+PHYSICAL_SKIES = {"MULTIPLE_SCATTERING": 2.0, "NISHITA": 1.0}
+
+
+def use_physical_sky(sky_node):
+    """Switch a Sky Texture node to the physical model ('MULTIPLE_SCATTERING' in 5.0, 'NISHITA' in 4.5);
+    returns the strength factor that makes it as bright as 4.5's NISHITA."""
+    available = {item.identifier for item in sky_node.bl_rna.properties["sky_type"].enum_items}
+    sky_node.sky_type = next(t for t in PHYSICAL_SKIES if t in available)
+    return 1.0 / PHYSICAL_SKIES[sky_node.sky_type]

@@ -3,14 +3,14 @@
 Linking keeps the mesh data in the library (scene.blend stays small and the library stays the single
 source of each model); the per-drone override gives every drone its own objects, so each can carry its
 own Object Index (``pass_index`` = instance id; two plain instances of one collection would share it),
-colour, flight constraint and propeller animation.
+colour and material, flight constraint and propeller animation.
 """
 
 from dataclasses import dataclass, field
 
 import bpy
 
-from blendgen.blender.drone_models import SPIN_PROPERTY
+from blendgen.blender.drone_models import SPIN_PROPERTY, set_material
 from blendgen.errors import UserError
 
 
@@ -56,6 +56,7 @@ def add_drone(scene, spec, drone_id, library_path, collection_name, library_labe
     for obj in objects:
         obj.pass_index = drone_id
         obj.color = colour
+        set_material(obj, spec["material"])
         if obj.parent is None:
             obj.parent = root
         if obj.type == "MESH":

@@ -2,8 +2,10 @@
 
 The constraint uses a fixed location on the path (``use_fixed_location``), so the keyed offset factor is
 the share of the path's arc length travelled; constant speed is a linear key pair, an eased flight a
-Bezier one.
+Bezier one, and a speed profile (encounters, recorded flights) one linear key per frame.
 """
+
+import math
 
 import bpy
 import numpy as np
@@ -11,6 +13,7 @@ import numpy as np
 from blendgen.blender.compat import fcurves
 from blendgen.blender.drones import SceneError
 
+PATH_TOLERANCE = 1e-4  # m: Blender's float32 curve points shorten or lengthen a path by far less
 CURVE_RESOLUTION = 64  # evaluated points per Bezier segment; keeps the path within 1 mm of the smooth curve
 
 
@@ -50,14 +53,15 @@ def path_length(path_obj):
     return float(np.linalg.norm(np.diff(path_polyline(path_obj), axis=0), axis=1).sum())
 
 
-def fly(obj, path_obj, flight, fps, frame_count, forward_axis="FORWARD_Y", up_axis="UP_Z"):
-    """Constrain ``obj`` to ``path_obj`` and key its offset factor for frames 1..frame_count."""
-    constraint = obj.constraints.new("FOLLOW_PATH")
-    constraint.target = path_obj
-    constraint.use_fixed_location = True
-    constraint.use_curve_follow = True
-    constraint.forward_axis = forward_axis
-    constraint.up_axis = up_axis
+def _offset_factors(obj, path_obj, flight, fps, frame_count):
+    """{frame: offset factor}: the per-frame ``profile`` (metres along the path), or the start/end
+    pair (with ``speed``, the end from the evaluated path length)."""
+    if flight["profile"] is not None:
+        length = path_length(path_obj)
+        if max(flight["profile"]) > length + PATH_TOLERANCE:
+            raise SceneError(f"flight of '{obj.name}': its profile reaches {max(flight['profile']):.3f} m along "
+                             f"the path, but the path is {length:.3f} m long")
+        return {frame: min(d / length, 1.0) for frame, d in enumerate(flight["profile"], start=1)}
     start, end = flight["start"], flight["end"]
     if flight["speed"] is not None:
         length = path_length(path_obj)
@@ -67,11 +71,27 @@ def fly(obj, path_obj, flight, fps, frame_count, forward_axis="FORWARD_Y", up_ax
                 f"flight of '{obj.name}': {flight['speed']} m/s for {(frame_count - 1) / fps:.2f} s needs "
                 f"{(end - start) * length:.2f} m of path from start={start}, but the path is {length:.2f} m long"
             )
-    for frame, value in ((1, start), (frame_count, end)):
+    return {1: start, frame_count: end}
+
+
+def fly(obj, path_obj, flight, fps, frame_count, forward_axis="FORWARD_Y", up_axis="UP_Z"):
+    """Constrain ``obj`` to ``path_obj`` and key its offset factor for frames 1..frame_count; with a
+    per-frame ``yaw``, key its Z rotation instead of following the curve's direction."""
+    constraint = obj.constraints.new("FOLLOW_PATH")
+    constraint.target = path_obj
+    constraint.use_fixed_location = True
+    constraint.use_curve_follow = flight["yaw"] is None
+    constraint.forward_axis = forward_axis
+    constraint.up_axis = up_axis
+    for frame, value in _offset_factors(obj, path_obj, flight, fps, frame_count).items():
         constraint.offset_factor = value
         constraint.keyframe_insert("offset_factor", frame=frame)
-    interpolation = "LINEAR" if flight["easing"] == "linear" else "BEZIER"
-    curve = next(c for c in fcurves(obj) if c.data_path.endswith("offset_factor"))
-    for key in curve.keyframe_points:
-        key.interpolation = interpolation
+    for frame, yaw in enumerate(flight["yaw"] or (), start=1):
+        obj.rotation_euler.z = math.radians(yaw)
+        obj.keyframe_insert("rotation_euler", index=2, frame=frame)
+    interpolation = "BEZIER" if flight["easing"] == "ease_in_out" else "LINEAR"
+    for curve in fcurves(obj):
+        if curve.data_path.endswith("offset_factor") or curve.data_path == "rotation_euler":
+            for key in curve.keyframe_points:
+                key.interpolation = interpolation
     return constraint

@@ -1,4 +1,9 @@
-"""Render settings and the frame loop: per frame and view one multilayer EXR and one PNG."""
+"""Render settings and the frame loop: per frame and view one multilayer EXR and one PNG.
+
+With ``render.final.enabled`` each view is rendered a second time with Cycles motion blur into
+``final_XXXX.png`` (image only). The clean render stays unblurred: with motion blur on, the Vector
+pass is all zeros, so flow, depth and masks always come from the clean EXR.
+"""
 
 import sys
 import time
@@ -33,6 +38,13 @@ def _use_gpu(scene):
     return False
 
 
+def device_name(scene):
+    """'CPU', or the GPU backend Cycles renders with (e.g. 'GPU (CUDA)')."""
+    if scene.cycles.device == "CPU":
+        return "CPU"
+    return f"GPU ({bpy.context.preferences.addons['cycles'].preferences.compute_device_type})"
+
+
 def configure(scene, recipe):
     settings = recipe["render"]
     width, height = recipe["resolution"]
@@ -56,6 +68,8 @@ def configure(scene, recipe):
     scene.view_settings.view_transform = settings["view_transform"]
     scene.view_settings.look = "None"
     scene.view_settings.exposure = settings["exposure"]
+    render.motion_blur_shutter = settings["final"]["shutter"]
+    render.motion_blur_position = "CENTER"  # the blur is centred on the frame time the labels are for
     layer = scene.view_layers[0]
     layer.use_pass_z = layer.use_pass_vector = layer.use_pass_object_index = True
 
@@ -66,8 +80,16 @@ def _save(image, scene, path, use_format):
         image.save_render(str(temp), scene=scene)
 
 
-def render_frames(scene, views, render_dir, log=print):
-    """Render every frame of every view into render_dir/<view>/frame_XXXX.{exr,png}."""
+def _render(scene, motion_blur):
+    scene.render.use_motion_blur = motion_blur
+    bpy.ops.render.render(write_still=False)
+    scene.render.use_motion_blur = False
+    return bpy.data.images["Render Result"]
+
+
+def render_frames(scene, views, render_dir, log=print, final=False):
+    """Render every frame of every view into render_dir/<view>/frame_XXXX.{exr,png} (and, with
+    ``final``, the motion-blurred render_dir/<view>/final_XXXX.png)."""
     folders = {view: Path(render_dir) / view for view in views}
     for folder in folders.values():
         folder.mkdir(parents=True, exist_ok=True)
@@ -78,11 +100,13 @@ def render_frames(scene, views, render_dir, log=print):
         scene.frame_set(frame)
         for view, camera in views.items():
             scene.camera = camera
-            bpy.ops.render.render(write_still=False)
-            result = bpy.data.images["Render Result"]
+            result = _render(scene, motion_blur=False)
             stem = folders[view] / conventions.frame_name(frame)
             _save(result, scene, stem.with_suffix(".exr"), compat.use_multilayer_exr)
             _save(result, scene, stem.with_suffix(".png"), compat.use_png)
+            if final:
+                result = _render(scene, motion_blur=True)
+                _save(result, scene, folders[view] / conventions.final_name(frame), compat.use_png)
         per_frame = time.monotonic() - tic
         eta = (time.monotonic() - started) / done * (len(frames) - done)
         log(f"frame {done} of {len(frames)}  {per_frame:.2f} s/frame  ETA {eta:.0f} s")

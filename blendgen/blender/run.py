@@ -10,9 +10,10 @@ import bpy
 import numpy as np
 
 from blendgen.atomic import atomic_write
-from blendgen.blender import drone_models, environments, flight, metadata, propellers, render
+from blendgen.blender import drone_models, flight, metadata, propellers, render
 from blendgen.blender.cameras import add_observer
 from blendgen.blender.drones import add_drone
+from blendgen.blender.scenes import build_environment
 
 LIBRARY_NAME = "drones.blend"
 
@@ -25,14 +26,15 @@ def _drone_source(spec, render_dir):
 
 
 def build_scene(recipe, render_dir):
-    """Assemble the scene in the current (reset) Blender session; returns (scene, views, drones)."""
+    """Reset Blender and assemble the recipe's scene; returns (scene, views, drones)."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)  # an earlier sequence's models would rename the new ones
     if any(not d.get("library") for d in recipe["drones"]):
         with atomic_write(render_dir / LIBRARY_NAME) as temp:
             drone_models.write_library(temp)
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     render.configure(scene, recipe)
-    environments.build_environment(scene, recipe)
+    build_environment(scene, recipe)
     views = add_observer(scene, recipe)
     scene.camera = views["left"]
     rng = random.Random(recipe["seed"])
@@ -67,12 +69,13 @@ def render_sequence(recipe, out_root, log=print):
             shutil.rmtree(created, ignore_errors=True)
         raise
     log(f"blendgen: {recipe['name']}: {len(drones)} drones, {len(views)} views, {recipe['frames']} frames "
-        f"at {recipe['resolution'][0]}x{recipe['resolution'][1]}, {recipe['render']['samples']} samples")
+        f"at {recipe['resolution'][0]}x{recipe['resolution'][1]}, {recipe['render']['samples']} samples "
+        f"on the {render.device_name(scene)}")
     _write_json(render_dir / "metadata.json", metadata.collect(scene, recipe, views, drones))
     with atomic_write(render_dir / "meshes.npz") as temp:
         with open(temp, "wb") as handle:
             np.savez_compressed(handle, **metadata.mesh_arrays(drones))
     scene.frame_set(scene.frame_start)
     bpy.ops.wm.save_as_mainfile(filepath=str(render_dir / "scene.blend"), relative_remap=True, copy=True)
-    render.render_frames(scene, views, render_dir, log)
+    render.render_frames(scene, views, render_dir, log, final=recipe["render"]["final"]["enabled"])
     return render_dir

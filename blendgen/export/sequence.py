@@ -15,8 +15,10 @@ import numpy as np
 from blendgen.conventions import frame_name
 from blendgen.exr import read_passes
 from blendgen.export import depth as depth_products
+from blendgen.export.corridor import corridor_csv
 from blendgen.export.disparity import disparity_range, ground_truth_disparity, matched_disparity
 from blendgen.export.files import place_rgb_png, write_npy, write_text
+from blendgen.export.final import final_jobs
 from blendgen.export.flow import frame_flows, known_flow, occlusion_mask
 from blendgen.export.localisation import localisation_csv
 from blendgen.export.mot import write_mot
@@ -133,6 +135,7 @@ def _frame_jobs(out, seq, flags, index, current: _Frame, following: _Frame | Non
     if seq.stereo:
         jobs += [partial(place_rgb_png, seq.png("left", frame), out.training("clean_left", frame, ".png")),
                  partial(place_rgb_png, seq.png("right", frame), out.training("clean_right", frame, ".png"))]
+    jobs += final_jobs(seq, frame, out.training)
     if flags["flow"]:
         jobs += _flow_jobs(out, frame, current, following, flags["backward_flow"])
     if flags["depth"]:
@@ -191,5 +194,7 @@ def export_sequence(render_dir: str | Path, root: str | Path, outputs: dict | No
         write_text(out.root / "visdrone" / f"{seq.name}.txt", visdrone_text(labels))
     if flags["localisation"]:
         write_text(out.root / "localisation" / f"{seq.name}.csv", localisation_csv(labels))
+    if seq.metadata.get("scene") == "corridor":
+        write_text(out.root / "training" / "corridor" / f"{seq.name}.csv", corridor_csv(seq.metadata))
     log(f"exported {seq.name}: {seq.frame_count} frames -> {out.root}")
     return SequenceExport(seq.name, flags, labels)

@@ -27,13 +27,13 @@ def write_kitti_flow(path: str | os.PathLike, flow: np.ndarray, valid: np.ndarra
     if flow.ndim != 3 or flow.shape[2] != 2:
         raise ValueError(f"flow must be (H,W,2), got {flow.shape}")
     ok = _valid_mask(flow, valid)
-    # round before adding the offset: float32 is exact on the integers, not on 2^15 + fractions
-    steps = np.rint(np.where(ok[..., None], flow, np.float32(0)) * np.float32(FLOW_SCALE))
-    coded = np.clip(steps + np.float32(FLOW_OFFSET), 0, 65535)
-    rgb = np.zeros(flow.shape[:2] + (3,), dtype=np.uint16)
-    rgb[..., :2] = np.where(ok[..., None], coded, 0)
-    rgb[..., 2] = ok
-    write_png(path, rgb[..., ::-1])
+    bgr = np.empty(flow.shape[:2] + (3,), dtype=np.uint16)  # OpenCV order: B = valid, G = v, R = u
+    bgr[..., 0] = ok
+    for channel, component in ((2, flow[..., 0]), (1, flow[..., 1])):
+        # round before adding the offset: float32 is exact on the integers, not on 2^15 + fractions
+        steps = np.rint(np.nan_to_num(component * np.float32(FLOW_SCALE), posinf=65535, neginf=-65535))
+        bgr[..., channel] = np.clip(steps + np.float32(FLOW_OFFSET), 0, 65535) * ok
+    write_png(path, bgr)
 
 
 def read_kitti_flow(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:

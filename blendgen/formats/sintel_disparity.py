@@ -7,20 +7,21 @@ import os
 
 import numpy as np
 
-from blendgen.formats.masks import read_png_rgb, write_png_rgb
+from blendgen.formats.masks import read_png_rgb, write_png
 
 _STEPS = 2**14  # D is stored as the 24-bit integer floor(D * 2^14)
 
 
 def write_sintel_disparity(path: str | os.PathLike, disparity: np.ndarray) -> None:
     """Write disparity (H,W) px; NaN, inf and values <= 0 become 0 (invalid), values >= 1024 saturate."""
-    d = np.asarray(disparity, dtype=np.float64)
+    d = np.asarray(disparity)
+    d = d.astype(np.result_type(d.dtype, np.float32), copy=False)  # float32 stays float32 (fast), float64 exact
     if d.ndim != 2:
         raise ValueError(f"disparity must be (H,W), got {d.shape}")
-    d = np.where(np.isfinite(d) & (d > 0), d, 0.0)
-    n = np.minimum(np.floor(d * _STEPS), 2**24 - 1).astype(np.int64)
-    rgb = np.stack([n >> 16, (n >> 8) & 255, n & 255], axis=-1).astype(np.uint8)
-    write_png_rgb(path, rgb)
+    d = np.where(np.isfinite(d) & (d > 0), d, 0)
+    n = np.minimum(np.floor(d * _STEPS), 2**24 - 1).astype("<u4")  # scaling by 2^14 is exact
+    # the little-endian bytes of n are (B, G, R, 0): OpenCV's BGR order as it is
+    write_png(path, n.view(np.uint8).reshape(*n.shape, 4)[..., :3])
 
 
 def read_sintel_disparity(path: str | os.PathLike) -> np.ndarray:

@@ -27,21 +27,20 @@ def load_recipe(path, overrides: dict | None = None) -> dict:
 
     ``overrides`` (e.g. from the command line) may set ``frames``, ``resolution`` ([W, H]) and
     ``samples`` (render.samples); a None value means "not overridden". They are validated with the
-    same rules as the recipe keys and applied after the recipe is resolved (so ``resolution``
-    also beats a camera preset's resolution).
+    same rules as the recipe keys and replace them before the recipe is resolved (so ``resolution``
+    also beats a camera preset's resolution, and per-frame flight profiles get the overridden frame count).
     """
     file = os.fspath(path)
     data, lines = load_yaml(file)
-    ctx = Context(file, lines, os.path.dirname(os.path.abspath(file)), load_yaml)
-    recipe = check(schema.RECIPE, data, (), ctx)
     if overrides:
         given = {k: (list(v) if isinstance(v, tuple) else v) for k, v in dict(overrides).items()
                  if v is not None}
-        octx = Context(file, {}, os.getcwd())
-        applied = check(schema.OVERRIDES, given, ("overrides",), octx)
-        for key in given:
-            if key == "samples":
-                recipe["render"]["samples"] = applied[key]
-            else:
-                recipe[key] = applied[key]
-    return recipe
+        check(schema.OVERRIDES, given, ("overrides",), Context(file, {}, os.getcwd()))
+        if isinstance(data, dict):
+            for key, value in given.items():
+                if key == "samples" and isinstance(data.get("render", {}), dict):
+                    data["render"] = {**data.get("render", {}), "samples": value}
+                elif key != "samples":
+                    data[key] = value
+    ctx = Context(file, lines, os.path.dirname(os.path.abspath(file)), load_yaml)
+    return check(schema.RECIPE, data, (), ctx)

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import math
 
-from .validate import Bool, File, Int, List, Map, Num, Str, Vec
+from .encounters import ENCOUNTER, resolve_flights
+from .validate import Bool, File, Int, List, Map, Num, Str, Variants, Vec
 
 NAME = r"[A-Za-z0-9_-]+"
 DEFAULT_RESOLUTION = [320, 240]
@@ -23,7 +24,9 @@ CAMERA_PRESETS = {
     # Parrot AR.Drone front camera: 92 deg horizontal fov, mono, 1280x720.
     "ardrone_front": {"fov": 92.0, "baseline": None, "resolution": [1280, 720]},
 }
-DRONE_MODELS = ["micro_quad", "large_quad"]
+DRONE_MODELS = ["micro_quad", "large_quad", "ardrone", "hexacopter"]
+# body finishes of the built-in material (blendgen/blender/drone_models.py MATERIALS)
+DRONE_MATERIALS = ["plastic", "matte", "metallic", "carbon"]
 OUTPUTS = ["flow", "backward_flow", "depth", "radial_depth", "disparity", "stereo_matching",
            "masks", "coco", "yolo", "mot", "visdrone", "localisation"]
 STEREO_OUTPUTS = ["disparity", "stereo_matching"]  # default true for stereo, false for mono
@@ -53,6 +56,12 @@ TRAJECTORY = Map({
 
 
 def finish_flight(out, given, path, ctx):
+    if out["encounter"] is not None or out["csv"] is not None:
+        # resolved by finish_recipe (encounters.resolve_flights), which knows fps, frames and the observer,
+        # and applies (and drops) the offset
+        return {"points": None, "smooth": False, "speed": None, "start": None, "end": None, "easing": None,
+                "profile": None, "yaw": None, "encounter": out["encounter"], "csv": out["csv"],
+                "offset": out["offset"]}
     smooth = out["smooth"]
     if out["path"] is not None:
         traj = ctx.load_document(out["path"], TRAJECTORY, via=path + ("path",))
@@ -69,9 +78,14 @@ def finish_flight(out, given, path, ctx):
         "start": out["start"],
         "end": None if out["speed"] is not None else out["end"],
         "easing": out["easing"],
+        "profile": None,
+        "yaw": None,
+        "encounter": None,
+        "csv": None,
     }
 
 
+FLIGHT_SOURCES = ("path", "points", "encounter", "csv")
 FLIGHT = Map({
     "path": File(suffixes=(".yaml", ".yml"), doc="trajectory file (points:, optional smooth:)"),
     "points": POINTS.replace(doc="inline [x, y, z] points in metres"),
@@ -81,8 +95,13 @@ FLIGHT = Map({
     "start": Num(0, 1, default=0.0, doc="path fraction at the first frame"),
     "end": Num(0, 1, default=1.0, doc="path fraction at the last frame (< start: backwards)"),
     "easing": Str(choices=["linear", "ease_in_out"], default="linear"),
-}, exclusive=[("path", "points"), ("speed", "end")], one_of=[("path", "points")],
-    finish=finish_flight, what="a flight mapping (path: or points:, ...)")
+    "encounter": ENCOUNTER.replace(doc="an encounter relative to the observer (kind: head_on, ...)"),
+    "csv": File(suffixes=(".csv",), doc="recorded flight: header time,x,y,z[,yaw], resampled to fps"),
+}, exclusive=[(a, b) for i, a in enumerate(FLIGHT_SOURCES) for b in FLIGHT_SOURCES[i + 1:]]
+    + [("speed", "end")]
+    + [(a, b) for a in ("encounter", "csv") for b in ("smooth", "speed", "start", "end", "easing")],
+    one_of=[FLIGHT_SOURCES], finish=finish_flight,
+    what="a flight mapping (path:, points:, encounter: or csv:, ...)")
 
 
 def finish_camera(out, given, path, ctx):
@@ -150,7 +169,8 @@ DRONE = Map({
     "model": Str(choices=DRONE_MODELS, default="micro_quad", doc="built-in model; exclusive with library"),
     "library": File(suffixes=(".blend",), doc="a user .blend file; requires collection"),
     "collection": Str(pattern=r"(?s).+", what="a collection name", doc="collection inside library"),
-    "color": RGB.replace(default=[0.8, 0.1, 0.1], doc="[r, g, b] 0..1, built-in models"),
+    "color": RGB.replace(default=[0.8, 0.1, 0.1], doc="[r, g, b] 0..1, built-in and imported models"),
+    "material": Str(choices=DRONE_MATERIALS, default="plastic", doc="body finish, built-in and imported models"),
     "rpm": Num(0, default=9000, doc="propeller speed"),
     "flight": FLIGHT.replace(required=True),
 }, exclusive=[("model", "library")], requires={"library": "collection", "collection": "library"},
@@ -167,16 +187,86 @@ SCENE_OBJECT = Map({
     "texture_scale": Num(0, lo_open=True, default=4.0, doc="noise features per metre"),
 }, what="an object mapping (shape:, size:, position:, ...)")
 
-SCENE = Map({
-    "kind": Str(choices=["field", "empty"], default="field", doc="built-in scene"),
-    "objects": List(SCENE_OBJECT, default=[], what="objects", doc="static boxes and planes"),
-    "ground_size": Num(0, lo_open=True, default=200.0, doc="m"),
-    "sun_elevation": Num(-90, 90, default=40.0, doc="deg"),
-    "sun_azimuth": Num(0, 360, default=135.0, doc="deg"),
+SCENE_KINDS = ["field", "urban", "lab", "corridor", "blend", "empty"]
+
+
+def sun_position(hours):
+    """(elevation, azimuth) in degrees of a model sun at ``hours`` 0..24: rises in the east (azimuth 90)
+    at 6, culminates at 60 deg in the south (180) at 12, sets in the west at 18; below the horizon at night."""
+    elevation = 60.0 * math.sin(math.pi * (hours - 6.0) / 12.0)
+    return round(elevation, 6), round((180.0 + 15.0 * (hours - 12.0)) % 360.0, 6)
+
+
+def finish_outdoor(out, given, path, ctx):
+    if out["time_of_day"] is not None:
+        out["sun_elevation"], out["sun_azimuth"] = sun_position(out["time_of_day"])
+    return out
+
+
+def finish_urban(out, given, path, ctx):
+    low, high = out["building_height"]
+    if low > high:
+        raise ctx.expected(path + ("building_height",), "[min, max] with min <= max", out["building_height"])
+    return finish_outdoor(out, given, path, ctx)
+
+
+def finish_corridor(out, given, path, ctx):
+    if out["line_width"] >= out["width"]:
+        raise ctx.expected(path + ("line_width",), f"a width below the corridor's ({out['width']:g} m)",
+                           out["line_width"])
+    return out
+
+
+def _scene(kind, fields, **kw):
+    """The scene mapping of one ``kind``: its own keys plus those every kind has."""
+    return Map({
+        "kind": Str(choices=SCENE_KINDS, default=kind),
+        **fields,
+        "objects": List(SCENE_OBJECT, default=[], what="objects", doc="static boxes and planes"),
+        "hdri": File(suffixes=(".hdr", ".exr"), doc="equirectangular world image (lighting and background)"),
+        "hdri_strength": Num(0, default=1.0),
+    }, what=f"a scene mapping (kind: {kind}, ...)", **kw)
+
+
+# Sun and physical sky of the outdoor scenes; time_of_day (hours) resolves sun_elevation and sun_azimuth.
+OUTDOOR = {
+    "time_of_day": Num(0, 24, doc="hours; resolves sun_elevation and sun_azimuth (sun_position)"),
+    "sun_elevation": Num(-90, 90, default=40.0, doc="deg above the horizon; below 0: night (moonlight)"),
+    "sun_azimuth": Num(0, 360, default=135.0, doc="compass deg: 0 = +y, 90 = +x"),
     "sun_strength": Num(0, default=3.0),
     "sky_strength": Num(0, default=1.0),
-    "ground_color": RGB.replace(default=[0.18, 0.22, 0.12]),
-}, default={})
+}
+SUN_KEYS = [("time_of_day", "sun_elevation"), ("time_of_day", "sun_azimuth")]
+INDOOR_LIGHT = Num(0, default=1.0, doc="scales the ceiling lights")
+
+SCENE = Variants("kind", {
+    "field": _scene("field", {
+        "ground_size": Num(0, lo_open=True, default=200.0, doc="m"),
+        "ground_color": RGB.replace(default=[0.18, 0.22, 0.12]),
+        **OUTDOOR}, exclusive=SUN_KEYS, finish=finish_outdoor),
+    "urban": _scene("urban", {
+        "street_length": Num(10, default=150.0, doc="m, along y, centred on the origin"),
+        "road_width": Num(2, default=8.0, doc="m, kerb to kerb"),
+        "building_height": Vec(Num(2, 300), 2, default=[8.0, 30.0], doc="[min, max] m"),
+        **OUTDOOR}, exclusive=SUN_KEYS, finish=finish_urban),
+    "lab": _scene("lab", {
+        "size": Vec(Num(3, 200), 3, default=[12.0, 20.0, 3.2], doc="[x, y, z] room, m, centred over the origin"),
+        "tables": Int(0, 100, default=6),
+        "shelves": Int(0, 100, default=6),
+        "light_strength": INDOOR_LIGHT}),
+    "corridor": _scene("corridor", {
+        "width": Num(0.5, 50, default=2.0, doc="m, centred on x = 0"),
+        "height": Num(1, 50, default=2.6, doc="m"),
+        "length": Num(2, 1000, default=40.0, doc="m, along y, centred on the origin"),
+        "door_spacing": Num(1, default=5.0, doc="m between doors along each wall"),
+        "line_width": Num(0, default=0.05, doc="painted floor centre line, m; 0: none"),
+        "light_strength": INDOOR_LIGHT}, finish=finish_corridor),
+    "blend": _scene("blend", {
+        "file": File(suffixes=(".blend",), required=True, doc="user environment"),
+        "scene_name": Str(pattern=r"(?s).+", what="a scene name", doc="default: the file's first scene by name"),
+    }),
+    "empty": _scene("empty", {}),
+}, fallback="field", default={}, what="a scene mapping (kind: ..., ...)")
 
 RENDER = Map({
     "engine": Str(choices=["cycles"], default="cycles", doc="fixed"),
@@ -187,11 +277,19 @@ RENDER = Map({
     "view_transform": Str(choices=["Standard", "AgX", "Filmic"], default="Standard"),
     "exposure": Num(-10, 10, default=0.0),
     "film_transparent": Bool(default=False),
+    # a second, motion-blurred image per frame (training/final/), like MPI Sintel's final pass
+    "final": Map({
+        "enabled": Bool(default=False),
+        "shutter": Num(0, 1, default=0.5, doc="motion-blur shutter, frames (0: no blur)"),
+        "noise": Num(0, 255, default=0.0, doc="Gaussian sensor noise sigma, 8-bit levels"),
+        "exposure_jitter": Num(0, 10, default=0.0, doc="per-frame exposure change, up to +-stops"),
+    }, default={}),
 }, default={})
 
 
 def finish_recipe(out, given, path, ctx):
     camera = out["camera"]
+    resolve_flights(out, ctx)
     if out["resolution"] is None:
         preset = CAMERA_PRESETS.get(camera["preset"], {})
         out["resolution"] = list(preset.get("resolution", DEFAULT_RESOLUTION))

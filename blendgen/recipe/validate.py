@@ -309,3 +309,28 @@ class Map(Spec):
         if self.finish is not None:
             out = self.finish(out, set(value), path, ctx)
         return out
+
+
+class Variants(Spec):
+    """A mapping whose ``key`` (e.g. ``kind``) picks the :class:`Map` that checks it; each variant's
+    fields include ``key``. A key that belongs to another variant is named as such."""
+
+    def __init__(self, key: str, variants: dict, *, fallback: str, what: str = "a mapping", **kw):
+        super().__init__(**kw)
+        self.key, self.variants, self.fallback, self.what = key, variants, fallback, what
+
+    def expected(self):
+        return self.what
+
+    def check(self, value, path, ctx):
+        if not isinstance(value, dict):
+            raise ctx.expected(path, self.expected(), value)
+        choice = check(Str(choices=list(self.variants)), value.get(self.key, self.fallback),
+                       path + (self.key,), ctx)
+        spec = self.variants[choice]
+        for key in value:
+            owners = [name for name, other in self.variants.items() if key in other.fields]
+            if key not in spec.fields and owners:
+                raise ctx.fail(path + (key,), f"unknown key {key!r} for {self.key} {choice!r} "
+                               f"(it belongs to {self.key} " + " or ".join(map(repr, owners)) + ")")
+        return spec.check(value, path, ctx)
