@@ -18,7 +18,7 @@ import yaml
 from blendgen.atomic import atomic_write
 from blendgen.recipe import load_recipe, schema
 from blendgen.recipe.errors import RecipeError
-from blendgen.recipe.validate import File, List, Map, Variants, Vec
+from blendgen.recipe.validate import File, FileOr, List, Map, Variants, Vec
 from blendgen.recipe.yamlio import load_yaml
 
 DRAWS = ("range", "choice")
@@ -50,6 +50,8 @@ def _draw(value, rng, path, fail):
 
 def _absolute_paths(spec, value, base):
     """``value`` with the file paths that ``spec`` knows of made absolute (relative to ``base``)."""
+    if isinstance(spec, FileOr):
+        spec = spec.file if isinstance(value, str) else spec.spec
     if isinstance(spec, File) and isinstance(value, str):
         return os.path.abspath(os.path.join(base, os.path.expanduser(value)))
     if isinstance(spec, Variants) and isinstance(value, dict):

@@ -8,6 +8,7 @@ scene:
   choice:
     - {kind: field, sun_elevation: {range: [5, 70]}, sun_azimuth: {range: [0, 360]}}  # time of day
     - {kind: empty}
+    - ../scenes/field_dusk.yaml   # a scene description file
 camera:
   fov: {range: [50, 90]}
   position: [0, 0, {range: [1.0, 3.0]}] # camera height

@@ -7,12 +7,7 @@ fps: 30
 frames: 24
 resolution: [320, 180]  # the preset's 1280x720, scaled down
 
-scene:
-  kind: corridor
-  width: 2.4
-  height: 2.7
-  length: 40
-  door_spacing: 4
+scene: ../scenes/corridor.yaml    # 2.4 m wide, doors every 4 m, painted centre line
 
 camera:
   preset: ardrone_front

@@ -6,10 +6,7 @@ fps: 24
 frames: 24
 resolution: [320, 240]
 
-scene:
-  kind: field
-  time_of_day: 17.5     # hours: sun 7.8 deg up in the west-south-west; 18.5 and later is night
-  ground_size: 300
+scene: ../scenes/field_dusk.yaml   # a scene description file (or an inline mapping)
 
 camera:
   fov: 70

@@ -5,11 +5,7 @@ fps: 24
 frames: 24
 resolution: [320, 240]
 
-scene:
-  kind: lab
-  size: [12, 20, 3.2]   # x, y, z metres, centred over the origin
-  tables: 8
-  shelves: 6
+scene: ../scenes/lab.yaml         # 12 x 20 x 3.2 m room with tables, shelves, ceiling lights
 
 camera:
   fov: 80

@@ -6,12 +6,7 @@ fps: 24
 frames: 24
 resolution: [320, 240]
 
-scene:
-  kind: urban
-  time_of_day: 21       # night: moonlight, dark sky, street lamps on
-  street_length: 120
-  road_width: 8
-  building_height: [10, 35]
+scene: ../scenes/urban_night.yaml  # night: moonlight, dark sky, street lamps on
 
 camera:
   fov: 70

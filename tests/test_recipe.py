@@ -19,7 +19,7 @@ from blendgen.recipe.yamlio import load_yaml
 
 REPO = Path(__file__).resolve().parents[1]
 DEMO = REPO / "recipes" / "demo.yaml"
-YAML_FILES = sorted((REPO / "recipes").glob("*.yaml")) + sorted((REPO / "trajectories").glob("*.yaml"))
+YAML_FILES = sorted(p for folder in ("recipes", "trajectories", "scenes") for p in (REPO / folder).glob("*.yaml"))
 BACKENDS = ["pyyaml", "miniyaml"]
 
 MINIMAL = """\
@@ -364,3 +364,25 @@ def test_stdlib_loader_without_pyyaml():
                           capture_output=True, text=True, timeout=60, cwd="/")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout) == load_recipe(DEMO, {"frames": 5})
+
+
+def test_scene_description_file_resolves_like_the_inline_mapping(tmp_path):
+    import shutil
+
+    shutil.copy(REPO / "scenes" / "lab.yaml", tmp_path / "lab.yaml")
+    inline = yaml.safe_load((REPO / "scenes" / "lab.yaml").read_text())
+    from_file = write(tmp_path, MINIMAL.replace("name: t", "name: t\nscene: lab.yaml"))
+    (tmp_path / "inline").mkdir()
+    in_line = write(tmp_path / "inline", MINIMAL.replace("name: t", "name: t\nscene: " + json.dumps(inline)))
+    assert load_recipe(from_file)["scene"] == load_recipe(in_line)["scene"]
+    assert load_recipe(from_file)["scene"]["kind"] == "lab"
+
+
+def test_scene_file_errors_point_into_the_scene_file(tmp_path):
+    (tmp_path / "bad_scene.yaml").write_text("kind: lab\ntabels: 3\n")
+    recipe = write(tmp_path, MINIMAL.replace("name: t", "name: t\nscene: bad_scene.yaml"))
+    with pytest.raises(RecipeError) as error:
+        load_recipe(recipe)
+    line = str(error.value)
+    assert line.startswith(f"{tmp_path / 'bad_scene.yaml'}:2: tabels: unknown key 'tabels' (did you mean 'tables'?)")
+    assert f"referenced from {recipe}:" in line and "\n" not in line

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 from .encounters import ENCOUNTER, resolve_flights
-from .validate import Bool, File, Int, List, Map, Num, Str, Variants, Vec
+from .validate import Bool, File, FileOr, Int, List, Map, Num, Str, Variants, Vec
 
 NAME = r"[A-Za-z0-9_-]+"
 DEFAULT_RESOLUTION = [320, 240]
@@ -309,7 +309,7 @@ RECIPE = Map({
     "fps": Num(0, lo_open=True, default=24),
     "frames": Int(2, default=24, doc="frame count; frames are numbered from 1"),
     "resolution": Vec(Int(8, 8192), 2, doc="[W, H] px; default [320, 240] (or the preset's)"),
-    "scene": SCENE,
+    "scene": FileOr(SCENE, default={}, doc="a scene mapping, or the path of a scene file (scenes/)"),
     "camera": CAMERA,
     "drones": List(DRONE, min_len=1, max_len=64, unique="name", required=True, what="drones"),
     "render": RENDER,

@@ -205,6 +205,22 @@ class File(Str):
         return full
 
 
+class FileOr(Spec):
+    """A mapping checked by ``spec``, or the path of a YAML file holding one (e.g. a scene in scenes/)."""
+
+    def __init__(self, spec: Spec, **kw):
+        super().__init__(**kw)
+        self.spec, self.file = spec, File(suffixes=(".yaml", ".yml"))
+
+    def expected(self):
+        return f"{self.spec.expected()} or the path of a .yaml file holding one"
+
+    def check(self, value, path, ctx):
+        if isinstance(value, str):
+            return ctx.load_document(self.file.check(value, path, ctx), self.spec, via=path)
+        return self.spec.check(value, path, ctx)
+
+
 class Vec(Spec):
     """A list of exactly ``n`` items, each checked by ``item``."""
 
