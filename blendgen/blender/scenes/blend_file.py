@@ -7,18 +7,18 @@ Object Index pass holds drone ids only) and drop the file's cameras (blendgen's 
 
 import bpy
 
+from blendgen.blender.drones import SceneError
 from blendgen.blender.scenes.lights import flat_world
-from blendgen.errors import UserError
 
 
 def _append_scene(path, name):
     with bpy.data.libraries.load(str(path), link=False) as (source, target):
         if not source.scenes:
-            raise UserError(f"{path}: no scene in the file")
+            raise SceneError(f"{path}: no scene in the file")
         if name is None:
             name = source.scenes[0]
         elif name not in source.scenes:
-            raise UserError(f"{path}: no scene {name!r} (scenes: {', '.join(source.scenes)})")
+            raise SceneError(f"{path}: no scene {name!r} (scenes: {', '.join(source.scenes)})")
         target.scenes = [name]
     return target.scenes[0]
 
