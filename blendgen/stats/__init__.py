@@ -12,25 +12,30 @@ __all__ = ["StatsError", "add_arguments", "compute_stats", "main_stats"]
 
 
 class Progress:
-    """A plain-text progress bar on stderr, redrawn when the percentage changes."""
+    """A plain-text progress bar on stderr, redrawn when the percentage changes (on a terminal) or
+    every 10 % (into a log, where each redraw stays)."""
 
     def __init__(self, total: int, width: int = 30):
         self.total, self.width, self.stream = max(total, 1), width, sys.stderr
         self.done, self.shown = 0, -1
+        self.tty = self.stream.isatty()
+        self.step = 1 if self.tty else 10
 
     def __call__(self, n: int) -> None:
         self.done += n
-        percent = 100 * self.done // self.total
+        percent = 100 * self.done // self.total // self.step * self.step
         if percent != self.shown:
             self.shown = percent
             filled = self.width * self.done // self.total
-            self.stream.write(f"\rstats [{'#' * filled}{'.' * (self.width - filled)}] {percent:3d}% "
-                              f"{self.done}/{self.total} files")
+            start, end = ("\r", "") if self.tty else ("", "\n")
+            self.stream.write(f"{start}stats [{'#' * filled}{'.' * (self.width - filled)}] {percent:3d}% "
+                              f"{self.done}/{self.total} files{end}")
             self.stream.flush()
 
     def close(self) -> None:
-        self.stream.write("\n")
-        self.stream.flush()
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
 
 
 def compute_stats(dataset: Path, references: list[Path], pass_name: str = "clean", jobs: int = 1) -> dict:
