@@ -21,6 +21,8 @@ Depth
     Radial depth: Euclidean distance from the camera centre. Background (world) = +inf.
 Disparity
     Left view is the reference: d = f * B / Z (px), the right image point is x_right = x_left - d.
+Images
+    8-bit PNGs are sRGB-encoded (Blender's Standard view transform); EXR Combined is linear.
 """
 
 from __future__ import annotations
@@ -32,6 +34,16 @@ BLENDER_TO_OPENCV = np.diag([1.0, -1.0, -1.0])
 
 # Blender's Depth pass stores this (or more) for the world background.
 BACKGROUND_DEPTH = 1e9
+
+
+def srgb_to_linear(v: np.ndarray) -> np.ndarray:
+    """sRGB-encoded values in 0..1 -> linear light (IEC 61966-2-1)."""
+    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+
+def linear_to_srgb(v: np.ndarray) -> np.ndarray:
+    """Linear light in 0..1 -> sRGB-encoded values."""
+    return np.where(v <= 0.0031308, v * 12.92, 1.055 * np.power(v, 1 / 2.4) - 0.055)
 
 
 def frame_name(frame: int) -> str:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from blendgen.conventions import final_name
+from blendgen.conventions import final_name, linear_to_srgb, srgb_to_linear
 from blendgen.export.files import place_rgb_png
 from blendgen.export.source import ExportError, RenderedSequence
 from blendgen.formats.masks import read_png_rgb, write_png_rgb
@@ -29,14 +29,6 @@ def final_settings(metadata: dict) -> dict | None:
     return final if final and final["enabled"] else None
 
 
-def _srgb_to_linear(v):
-    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
-
-
-def _linear_to_srgb(v):
-    return np.where(v <= 0.0031308, v * 12.92, 1.055 * np.power(v, 1 / 2.4) - 0.055)
-
-
 def exposure_stops(seed: int, frame: int, jitter: float) -> float:
     """The frame's exposure change in stops, uniform in [-jitter, jitter]."""
     return float(np.random.default_rng([seed, FINAL_STREAM, frame]).uniform(-jitter, jitter))
@@ -45,18 +37,22 @@ def exposure_stops(seed: int, frame: int, jitter: float) -> float:
 def sensor_image(rgb: np.ndarray, stops: float, noise: float, rng: np.random.Generator | None) -> np.ndarray:
     """8-bit sRGB ``rgb`` exposed by ``stops`` (in linear light) plus Gaussian noise of sigma ``noise`` levels."""
     levels = np.arange(256) / 255.0
-    exposed = _linear_to_srgb(np.clip(_srgb_to_linear(levels) * 2.0 ** stops, 0.0, 1.0)) * 255.0
+    exposed = linear_to_srgb(np.clip(srgb_to_linear(levels) * 2.0 ** stops, 0.0, 1.0)) * 255.0
     image = exposed[rgb]
     if noise > 0:
         image = image + rng.normal(0.0, noise, image.shape)
     return np.clip(np.rint(image), 0, 255).astype(np.uint8)
 
 
-def _write_final(src: Path, dst: Path, stops: float, noise: float, rng: np.random.Generator | None) -> None:
+def _write_final(src: Path, destinations: list[Path], stops: float, noise: float,
+                 rng: np.random.Generator) -> None:
+    """The view's final image into its first destination (hard-linked into the others)."""
     if stops == 0 and noise == 0:
-        place_rgb_png(src, dst)
+        place_rgb_png(src, destinations[0])
     else:
-        write_png_rgb(dst, sensor_image(read_png_rgb(src), stops, noise, rng))
+        write_png_rgb(destinations[0], sensor_image(read_png_rgb(src), stops, noise, rng))
+    for other in destinations[1:]:
+        place_rgb_png(destinations[0], other)
 
 
 def final_jobs(seq: RenderedSequence, frame: int, training: Callable[[str, int, str], Path]) -> list:
@@ -74,7 +70,8 @@ def final_jobs(seq: RenderedSequence, frame: int, training: Callable[[str, int, 
         if not src.is_file():
             raise ExportError(f"{src}: missing (render.final is enabled: expected the final-pass render "
                               f"of frame {frame}, view {view})")
-        for name in names:  # final/ and final_left/ get the same image: one noise draw per view
-            rng = np.random.default_rng([seed, FINAL_STREAM, frame, number])
-            jobs.append(partial(_write_final, src, training(name, frame, ".png"), stops, final["noise"], rng))
+        # final/ and final_left/ get the same image: one noise draw per view
+        rng = np.random.default_rng([seed, FINAL_STREAM, frame, number])
+        jobs.append(partial(_write_final, src, [training(name, frame, ".png") for name in names], stops,
+                            final["noise"], rng))
     return jobs

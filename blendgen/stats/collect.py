@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from blendgen.conventions import srgb_to_linear
 from blendgen.stats.histograms import (
     COCO_CLASSES, DIRECTION_MIN_SPEED, FAST_FLOW, HISTOGRAMS, coco_class,
 )
@@ -72,9 +73,7 @@ def add_flow(acc: Accumulator, flow: np.ndarray, drone: np.ndarray | None) -> No
 
 def _luminance_luts() -> np.ndarray:
     """(3, 256): each 8-bit sRGB channel value -> its linear value times its Rec. 709 weight in Y."""
-    c = np.arange(256) / 255.0
-    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-    return np.outer([0.2126, 0.7152, 0.0722], linear)
+    return np.outer([0.2126, 0.7152, 0.0722], srgb_to_linear(np.arange(256) / 255.0))
 
 
 Y_FROM_SRGB = _luminance_luts()
