@@ -23,6 +23,20 @@ Disparity
     Left view is the reference: d = f * B / Z (px), the right image point is x_right = x_left - d.
 Images
     8-bit PNGs are sRGB-encoded (Blender's Standard view transform); EXR Combined is linear.
+Point samples
+    Every ground-truth value of a pixel is the value at its centre: one ray through the centre gives
+    its flow, depth and object together. Super-resolved ground truth (``supersample`` k) samples the
+    centres of a k x k grid of sub-pixels: sub-pixel j of pixel c lies at x = c + (j + 0.5) / k - 0.5,
+    so for odd k the central sub-pixel is the pixel centre. Super-resolved values are in pixels of
+    the standard resolution.
+Occlusion
+    A pixel's surface point is occluded at t+1 when, moved with its object to t+1, it lies more than
+    OCCLUSION_TOLERANCE (relative) behind every surface seen in the 2x2 pixels around where it lands;
+    out of frame when it lands outside the image (or behind the camera). Stereo: the same test in the
+    right view at x - d on the same row.
+Parts
+    Each pixel's part label is PART_NONE (not a drone), PART_BODY (any drone part that is not a
+    propeller) or PART_PROPELLER.
 """
 
 from __future__ import annotations
@@ -34,6 +48,9 @@ BLENDER_TO_OPENCV = np.diag([1.0, -1.0, -1.0])
 
 # Blender's Depth pass stores this (or more) for the world background.
 BACKGROUND_DEPTH = 1e9
+
+OCCLUSION_TOLERANCE = 1e-3  # relative depth margin of the occlusion z-test
+PART_NONE, PART_BODY, PART_PROPELLER = 0, 1, 2
 
 
 def srgb_to_linear(v: np.ndarray) -> np.ndarray:
@@ -51,6 +68,11 @@ def frame_name(frame: int) -> str:
     return f"frame_{frame:04d}"
 
 
+def superres_name(frame: int) -> str:
+    """File name of a frame's super-resolved data passes in ``renders/<seq>/<view>/``."""
+    return f"superres_{frame:04d}.exr"
+
+
 def final_name(frame: int) -> str:
     """File name of a frame's motion-blurred final-pass image in ``renders/<seq>/<view>/``."""
     return f"final_{frame:04d}.png"
@@ -66,6 +88,35 @@ def intrinsics(width: int, height: int, focal_px: float) -> np.ndarray:
     return np.array(
         [[focal_px, 0.0, (width - 1) / 2.0], [0.0, focal_px, (height - 1) / 2.0], [0.0, 0.0, 1.0]]
     )
+
+
+def supersampled_intrinsics(K: np.ndarray, k: int) -> np.ndarray:
+    """Intrinsics of the k-times finer grid of sub-pixels (their centres at integer coordinates)."""
+    fine = np.array(K, dtype=float) * k
+    fine[0, 2] += (k - 1) / 2.0
+    fine[1, 2] += (k - 1) / 2.0
+    fine[2, 2] = 1.0
+    return fine
+
+
+def standard_data_rendered(k: int) -> bool:
+    """Whether the data passes are rendered at the standard resolution; for odd k > 1 they are the
+    central sub-pixels of the super-resolved ones instead."""
+    return k == 1 or k % 2 == 0
+
+
+def central_subsample(fine: np.ndarray, k: int) -> np.ndarray:
+    """The pixel-centre samples (H,W,...) of a super-resolved array (kH,kW,...); k must be odd."""
+    if k % 2 == 0:
+        raise ValueError(f"an even supersample ({k}) has no sub-pixel at the pixel centre")
+    return fine[k // 2::k, k // 2::k]
+
+
+def subsamples(fine: np.ndarray, k: int) -> np.ndarray:
+    """A super-resolved array (kH,kW,...) regrouped per pixel as (H,W,k*k,...)."""
+    h, w = fine.shape[0] // k, fine.shape[1] // k
+    grouped = fine.reshape(h, k, w, k, *fine.shape[2:]).swapaxes(1, 2)
+    return grouped.reshape(h, w, k * k, *fine.shape[2:])
 
 
 def opencv_from_blender_camera(world_from_blender_cam: np.ndarray) -> np.ndarray:

@@ -20,9 +20,8 @@ _INDEX_PASSES = ("Object Index", "IndexOB")
 
 @dataclass
 class Passes:
-    """The render passes blendgen uses, all (H,W,...) arrays in image orientation (top row first)."""
+    """The data passes blendgen uses, all (H,W,...) arrays in image orientation (top row first)."""
 
-    rgb: np.ndarray | None  # (H,W,3) float32 linear Combined colour
     depth: np.ndarray  # (H,W) float32 planar depth, m; background = inf
     vector: np.ndarray | None  # (H,W,4) float32 Blender Vector pass (X,Y,Z,W)
     index: np.ndarray  # (H,W) int32 object index (drone id, 0 = none)
@@ -53,10 +52,10 @@ def _split(name: str) -> tuple[str, str, str]:
 
 
 def read_passes(path: str | os.PathLike, layer: str | None = None) -> Passes:
-    """Read Combined, Depth, Vector and Object Index from a Blender multilayer EXR.
+    """Read Depth, Vector and Object Index from a Blender multilayer EXR.
 
-    ``layer`` picks the view layer; by default the single layer that has a Depth pass (Blender
-    may add a ``Composite`` layer holding only Combined). Missing Combined or Vector give None.
+    ``layer`` picks the view layer; by default the single layer that has a Depth pass (blendgen's
+    ``data`` layer; the ``beauty`` layer holds Combined alone). A missing Vector pass gives None.
     """
     passes: dict[str, dict[str, dict[str, np.ndarray]]] = {}
     for name, pixels in _open(path).items():
@@ -71,19 +70,14 @@ def read_passes(path: str | os.PathLike, layer: str | None = None) -> Passes:
         raise KeyError(f"{path}: no view layer {layer!r}; layers: {sorted(passes)}")
     found = passes[layer]
 
-    def stack(pass_name: str, channels: str) -> np.ndarray | None:
-        if pass_name not in found:
-            return None
-        return np.stack([found[pass_name][c] for c in channels], axis=-1, dtype=np.float32)
-
     index_pass = next((p for p in _INDEX_PASSES if p in found), None)
     if "Depth" not in found or index_pass is None:
         raise KeyError(f"{path}: layer {layer!r} needs Depth and Object Index passes, has {sorted(found)}")
     depth = found["Depth"]["Z"].astype(np.float32, copy=False)  # freshly decoded: safe to edit in place
     depth[depth >= BACKGROUND_DEPTH] = np.inf
     return Passes(
-        rgb=stack("Combined", "RGB"),
         depth=depth,
-        vector=stack("Vector", "XYZW"),
+        vector=np.stack([found["Vector"][c] for c in "XYZW"], axis=-1, dtype=np.float32)
+        if "Vector" in found else None,
         index=np.rint(found[index_pass]["X"]).astype(np.int32),
     )

@@ -47,3 +47,6 @@ drones:
 render:
   samples: 8            # Cycles samples per pixel (small: it is a demo)
   device: cpu
+
+ground_truth:
+  supersample: 1        # 2..4: also k x k sub-pixel ground truth (coverage, detail maps, Spring .flo5)

@@ -54,6 +54,16 @@ def load_metadata(render_dir: Path) -> dict:
     return json.loads((Path(render_dir) / "metadata.json").read_text())
 
 
+def drone_ids(render_dir: Path, frame: int, view: str = "left"):
+    """The drone id (0 = none) of every pixel of a rendered frame: its Object Index mapped through the
+    metadata's ``objects``."""
+    from blendgen.export.source import RenderedSequence
+    from blendgen.exr import read_passes
+
+    seq = RenderedSequence(Path(render_dir), load_metadata(render_dir))
+    return seq.object_tables[0][read_passes(seq.exr(view, frame)).index]
+
+
 @pytest.fixture(scope="session")
 def tiny_render(tmp_path_factory):
     """The tiny recipe rendered once (raw passes only) by `blendgen render --no-export`."""

@@ -103,11 +103,14 @@ def relative_position(setup: Setup, drone: Drone, frame_index: int) -> np.ndarra
 
 
 def write_exr(path: Path, rgb: np.ndarray, depth: np.ndarray, vector: np.ndarray, index: np.ndarray) -> None:
-    channels = {f"ViewLayer.Combined.{c}": rgb[..., i].astype(np.float16) for i, c in enumerate("RGB")}
-    channels["ViewLayer.Combined.A"] = np.ones(depth.shape, np.float16)
-    channels["ViewLayer.Depth.Z"] = depth.astype(np.float32)
-    channels.update({f"ViewLayer.Vector.{c}": vector[..., i].astype(np.float32) for i, c in enumerate("XYZW")})
-    channels["ViewLayer.Object Index.X"] = index.astype(np.float32)
+    """Blender's layout: the beauty layer's linear image (half float), the data layer's passes (float32)
+    and its black Combined."""
+    channels = {f"beauty.Combined.{c}": rgb[..., i].astype(np.float16) for i, c in enumerate("RGB")}
+    channels["beauty.Combined.A"] = np.ones(depth.shape, np.float16)
+    channels.update({f"data.Combined.{c}": np.zeros(depth.shape, np.float16) for c in "RGBA"})
+    channels["data.Depth.Z"] = depth.astype(np.float32)
+    channels.update({f"data.Vector.{c}": vector[..., i].astype(np.float32) for i, c in enumerate("XYZW")})
+    channels["data.Object Index.X"] = index.astype(np.float32)
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
     OpenEXR.File(header, channels).write(str(path))
 
@@ -171,6 +174,8 @@ def build(root: Path, name: str, setup: Setup) -> Path:
         "sequence": name, "scene": "synthetic", "fps": setup.fps, "frame_start": 1, "frame_count": n,
         "resolution": [setup.width, setup.height], "views": views, "baseline": setup.baseline,
         "intrinsics": {view: setup.K.tolist() for view in views},
+        "supersample": 1,
+        "objects": [{"index": d.id, "drone": d.id, "part": "body", "propeller": False} for d in setup.drones],
         "drones": [{"id": d.id, "name": d.name or f"drone{d.id}", "model": "box", "library": None,
                     "collection": None, "parts": ["body"], "propellers": []} for d in setup.drones],
         "frames": frames,
@@ -179,5 +184,5 @@ def build(root: Path, name: str, setup: Setup) -> Path:
     meshes = {}
     for d in setup.drones:
         meshes[f"{d.id}/body/vertices"], meshes[f"{d.id}/body/faces"] = box_mesh(d.half_extents)
-    np.savez(out / "meshes.npz", **meshes)
+    np.savez(out / "meshes.npz", **meshes)  # Object Index = drone id: each box drone is one part
     return out

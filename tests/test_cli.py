@@ -1,5 +1,7 @@
 """The command line: bad recipes stop before anything is rendered or created; overrides apply."""
 
+from pathlib import Path
+
 import pytest
 
 from conftest import blendgen, load_metadata, tiny_recipe, write_recipe
@@ -58,22 +60,19 @@ def test_export_of_an_incomplete_render_fails_in_one_line_before_writing(tmp_pat
 
 
 @pytest.mark.render
-def test_same_recipe_and_seed_give_the_same_scene_and_labels(tmp_path):
-    import numpy as np
-
-    from blendgen.exr import read_passes
-
-    recipe = write_recipe(tmp_path, tiny_recipe(frames=2, resolution=[64, 48], render={"samples": 1}))
+def test_same_recipe_and_seed_give_the_same_bytes(tmp_path):
+    recipe = write_recipe(tmp_path, tiny_recipe(frames=2, resolution=[64, 48], render={"samples": 2},
+                                                ground_truth={"supersample": 3}))
     for run in ("a", "b"):
         blendgen("render", recipe, "-o", tmp_path / run)
     a, b = (tmp_path / run for run in ("a", "b"))
-    assert load_metadata(a / "renders" / "tiny") == load_metadata(b / "renders" / "tiny")
-    assert (a / "training/objects/tiny.json").read_bytes() == (b / "training/objects/tiny.json").read_bytes()
-    for frame in (1, 2):
-        pa, pb = (read_passes(root / "renders/tiny/left" / f"frame_000{frame}.exr") for root in (a, b))
-        np.testing.assert_array_equal(pa.index, pb.index)
-        np.testing.assert_array_equal(pa.depth, pb.depth)
-        np.testing.assert_array_equal(pa.vector, pb.vector)
+    files = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
+    # Blender's .blend files hold memory addresses; yolo/data.yaml names its own (absolute) root
+    compared = [f for f in files if f.suffix != ".blend" and f != Path("yolo/data.yaml")]
+    assert {f.suffix for f in compared} >= {".png", ".exr", ".json", ".npz", ".flo", ".flo5", ".dsp5"}
+    different = [str(f) for f in compared if (a / f).read_bytes() != (b / f).read_bytes()]
+    assert not different
 
 
 @pytest.mark.render

@@ -7,7 +7,7 @@ import trimesh
 from blendgen import conventions
 from blendgen.exr import read_passes
 from blendgen.meshes import MeshError, load_drone
-from conftest import blendgen, load_metadata, tiny_recipe, write_recipe
+from conftest import blendgen, drone_ids, load_metadata, tiny_recipe, write_recipe
 
 # a drone modelled in centimetres, Y up (as glTF is): a 30 x 6 x 30 cm body, four 16 cm rotor discs 1 cm thick
 CORNERS = [(-15, -15), (15, -15), (-15, 15), (15, 15)]  # (x, z) in the file; file -z is Blender +y
@@ -103,7 +103,7 @@ def test_linked_import_renders_with_its_ids_and_size_in_metres(imported_render):
     K = np.array(meta["intrinsics"]["left"])
     meshes = np.load(imported_render / "meshes.npz")
     for frame in meta["frames"]:
-        index = read_passes(imported_render / "left" / f"{conventions.frame_name(frame['frame'])}.exr").index
+        index = drone_ids(imported_render, frame["frame"])
         for drone in frame["drones"]:
             x, y = conventions.project(K, np.array([drone["position"]]))[0]
             assert index[round(y), round(x)] == drone["id"]

@@ -7,7 +7,7 @@ from blendgen import conventions
 from blendgen.exr import read_passes
 from blendgen.recipe import load_recipe
 from blendgen.recipe.schema import DRONE_MATERIALS, DRONE_MODELS
-from conftest import blendgen, load_metadata, tiny_recipe, write_recipe
+from conftest import blendgen, drone_ids, load_metadata, tiny_recipe, write_recipe
 
 # documented sizes (README, "Drone models"): x (right) by y (forward) by z (up), metres, rotor discs included
 SIZES = {"micro_quad": (0.21, 0.24, 0.10), "large_quad": (0.50, 0.50, 0.18),
@@ -53,7 +53,7 @@ def test_every_builtin_model_renders_with_its_id(models_render):
     meta = load_metadata(models_render)
     K = np.array(meta["intrinsics"]["left"])
     for frame in meta["frames"]:
-        index = read_passes(models_render / "left" / f"{conventions.frame_name(frame['frame'])}.exr").index
+        index = drone_ids(models_render, frame["frame"])
         for drone in frame["drones"]:
             x, y = conventions.project(K, np.array([drone["position"]]))[0]
             assert index[round(y), round(x)] == drone["id"]

@@ -8,7 +8,7 @@ import pytest
 import synthetic as syn
 
 from blendgen.export import export_sequence
-from blendgen.export.flow import occlusion_mask, rotation_flow
+from blendgen.export.flow import rotation_flow
 from blendgen.formats.flo import read_flo
 from blendgen.formats.kitti import read_kitti_flow
 from blendgen.formats.masks import read_mask8
@@ -91,22 +91,11 @@ def test_flo_files_equal_the_npy_tensor(exported):
 def test_occlusions_mark_pixels_leaving_the_frame(exported):
     root, _ = exported
     occluded = read_mask8(root / "training" / "occlusions" / "yaw" / "frame_0001.png")
+    out_of_frame = read_mask8(root / "training" / "outofframe_flow" / "yaw" / "frame_0001.png")
     u = npy(root, 1)[16, :, 0]
     assert u[0] < -0.5  # the leftmost column leaves the image
-    assert occluded[16, 0] and not occluded[16, 5:12].any()  # background rotation is self-consistent
-
-
-def test_occlusion_mask_forward_backward_check():
-    h, w = 5, 8
-    forward = np.zeros((h, w, 2), np.float32)
-    forward[..., 0] = 2.0
-    backward_next = np.full((h, w, 2), 0.0, np.float32)
-    backward_next[..., 0] = -2.0  # consistent
-    backward_next[2, 4] = (3.0, 0.0)  # the point landing on (4, 2) disagrees
-    forward[0, 0] = np.nan  # unknown: left to the invalid mask
-    occ = occlusion_mask(forward, backward_next)
-    assert occ[2, 2] and not occ[1, 2] and not occ[0, 0]
-    assert occ[:, 6:].all() and not occ[3, :6].any()  # x + 2 > w - 0.5 leaves the frame
+    assert occluded[16, 0] and out_of_frame[16, 0]
+    assert not occluded[16, 5:12].any()  # the background only turns: nothing covers it
 
 
 def test_rotation_flow_is_zero_without_rotation_and_nan_behind():

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from blendgen.export import export_dataset
+from conftest import drone_ids
 from evaluators import coco_self_ap, mot_self_scores
 
 pytestmark = pytest.mark.render
@@ -35,8 +36,6 @@ def test_coco_and_mot_ground_truth_score_perfectly(exported):
 
 
 def test_flo_files_equal_the_flow_tensors_and_masks_match_the_index_pass(exported, tiny_render):
-    from blendgen.exr import read_passes
-
     _, render_dir = tiny_render
     for frame in (1, 2, 3):
         flo = cv2.readOpticalFlow(str(exported / "training" / "flow" / "tiny" / f"frame_{frame:04d}.flo"))
@@ -45,4 +44,4 @@ def test_flo_files_equal_the_flow_tensors_and_masks_match_the_index_pass(exporte
         mask = cv2.imread(str(exported / "training" / "instance_masks" / "tiny" / f"frame_{frame:04d}.png"),
                           cv2.IMREAD_UNCHANGED)
         assert mask.dtype == np.uint16
-        np.testing.assert_array_equal(mask, read_passes(render_dir / "left" / f"frame_{frame:04d}.exr").index)
+        np.testing.assert_array_equal(mask, drone_ids(render_dir, frame))

@@ -18,7 +18,9 @@ from blendgen.formats.flow_viz import color_wheel, flow_to_color, write_flow_viz
 from blendgen.formats.kitti import read_kitti_disparity, read_kitti_flow, write_kitti_disparity, write_kitti_flow
 from blendgen.formats.masks import read_mask8, read_mask16, read_png_rgb, write_mask8, write_mask16, write_png_rgb
 from blendgen.formats.pfm import read_pfm, write_pfm
+from blendgen.formats.npz import write_npz
 from blendgen.formats.sintel_disparity import read_sintel_disparity, write_sintel_disparity
+from blendgen.formats.spring import read_dsp5, read_flo5, write_dsp5, write_flo5
 
 H, W = 5, 7  # non-square, so a swapped width/height or a transposed raster shows
 
@@ -237,6 +239,44 @@ def test_sintel_disparity_exact_to_2_pow_minus_14(tmp_path, rng):
 # --- colour wheel --------------------------------------------------------------------------------
 
 
+def test_spring_flo5_and_dsp5_round_trip_as_spring_reads_them(tmp_path, rng):
+    import h5py
+
+    flow = rng.normal(0, 20, (6, 9, 2)).astype(np.float32)
+    flow[1, 2] = np.nan  # unknown
+    disparity = rng.uniform(0, 40, (6, 9)).astype(np.float32)
+    disparity[0, 0] = np.nan
+    write_flo5(tmp_path / "a.flo5", flow)
+    write_dsp5(tmp_path / "a.dsp5", disparity)
+    np.testing.assert_array_equal(read_flo5(tmp_path / "a.flo5"), flow)  # NaN where NaN
+    np.testing.assert_array_equal(read_dsp5(tmp_path / "a.dsp5"), disparity)
+    with h5py.File(tmp_path / "a.flo5", "r") as f:  # what Spring's readFlo5Flow does
+        dataset = f["flow"]
+        assert dataset.dtype == np.float32 and dataset.compression == "gzip" and dataset.compression_opts == 5
+        np.testing.assert_array_equal(dataset[()], flow)
+    with h5py.File(tmp_path / "a.dsp5", "r") as f:  # readDsp5Disp
+        np.testing.assert_array_equal(f["disparity"][()], disparity)
+    write_flo5(tmp_path / "b.flo5", flow)
+    assert (tmp_path / "a.flo5").read_bytes() == (tmp_path / "b.flo5").read_bytes()  # no timestamps
+    with pytest.raises(ValueError):
+        write_flo5(tmp_path / "c.flo5", disparity)
+    with pytest.raises(ValueError):
+        read_dsp5(tmp_path / "a.flo5")
+
+
+def test_npz_is_byte_reproducible_and_loads(tmp_path, rng):
+    arrays = {"ids": np.array([3, 5], np.uint16), "coverage": rng.random((2, 4, 5)).astype(np.float32)}
+    write_npz(tmp_path / "a.npz", arrays)
+    import time
+
+    time.sleep(2.1)  # zip member times have a 2 s resolution
+    write_npz(tmp_path / "b.npz", arrays)
+    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
+    with np.load(tmp_path / "a.npz") as npz:
+        assert list(npz.files) == ["ids", "coverage"]
+        np.testing.assert_array_equal(npz["coverage"], arrays["coverage"])
+
+
 def test_color_wheel_layout():
     wheel = color_wheel()
     assert wheel.shape == (55, 3)
@@ -316,7 +356,6 @@ def test_read_passes(tmp_path):
     channels = blender_like_channels("ViewLayer", H, W)
     write_exr(tmp_path / "f.exr", channels)
     passes = read_passes(tmp_path / "f.exr")
-    np.testing.assert_array_equal(passes.rgb, np.stack([channels[f"ViewLayer.Combined.{c}"] for c in "RGB"], -1))
     np.testing.assert_array_equal(passes.vector, np.stack([channels[f"ViewLayer.Vector.{c}"] for c in "XYZW"], -1))
     z = channels["ViewLayer.Depth.Z"]
     assert np.isinf(passes.depth[z >= 1e9]).all() and (passes.depth[z >= 1e9] > 0).all()
@@ -324,7 +363,7 @@ def test_read_passes(tmp_path):
     assert passes.index.dtype == np.int32
     np.testing.assert_array_equal(passes.index, np.rint(channels["ViewLayer.Object Index.X"]))
     assert passes.index[0, 0] == 1 and passes.index[1, 2] == 3
-    assert passes.rgb.shape == (H, W, 3) and passes.depth.shape == (H, W) and passes.vector.shape == (H, W, 4)
+    assert passes.depth.shape == (H, W) and passes.vector.shape == (H, W, 4)
 
     got = read_channels(tmp_path / "f.exr")
     assert sorted(got) == sorted(channels)
@@ -332,18 +371,15 @@ def test_read_passes(tmp_path):
     np.testing.assert_array_equal(got["ViewLayer.Vector.W"], channels["ViewLayer.Vector.W"])
 
 
-def test_read_passes_other_layer_name_old_index_name_half_and_missing(tmp_path):
+def test_read_passes_other_layer_name_old_index_name_and_missing(tmp_path):
     channels = blender_like_channels("My Layer.001", H, W, index_pass="IndexOB")
     for c in "XYZW":
         del channels[f"My Layer.001.Vector.{c}"]
     for c in "RGBA":
-        channels[f"My Layer.001.Combined.{c}"] = channels[f"My Layer.001.Combined.{c}"].astype(np.float16)
         channels[f"Composite.Combined.{c}"] = np.zeros((H, W), np.float32)  # Blender's compositor layer
     write_exr(tmp_path / "f.exr", channels)
     passes = read_passes(tmp_path / "f.exr")
     assert passes.vector is None
-    assert passes.rgb.dtype == np.float32
-    np.testing.assert_array_equal(passes.rgb[..., 0], channels["My Layer.001.Combined.R"].astype(np.float32))
     assert passes.index[1, 2] == 3
 
     write_exr(tmp_path / "two.exr", {**blender_like_channels("A", H, W), **blender_like_channels("B", H, W)})

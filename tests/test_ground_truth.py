@@ -1,8 +1,9 @@
 """Every label type against analytic geometry, on real Cycles renders of tiny analytic scenes.
 
-Flow is checked against the projection of the known motion: each pixel's surface point (back-projected
-with the planar depth, itself checked against a plane at a known distance) moved with the known poses
-of its object and the camera from the metadata, and projected again.
+Flow is checked at every pixel against the projection of the known motion: each pixel's surface point
+(back-projected with the planar depth, itself checked against a plane at a known distance) moved with
+the known poses of its part and the camera from the metadata, and projected again
+(tests/analytic.py). test_exact_ground_truth.py checks the hard pixels of fast small drones.
 """
 
 import json
@@ -13,7 +14,10 @@ import numpy as np
 import pytest
 
 from blendgen import conventions
+from analytic import predicted_flow
 from blendgen.exr import read_passes
+from blendgen.export.samples import read_samples
+from blendgen.export.source import RenderedSequence
 from blendgen.formats.dpt import read_dpt
 from blendgen.formats.pfm import read_pfm
 from blendgen.formats.sintel_disparity import read_sintel_disparity
@@ -40,61 +44,25 @@ def target(name, points, library, **flight):
             "flight": {"points": points, "smooth": False, **flight}}
 
 
-def analytic_flow(meta, frame, to_frame, depth):
-    """Flow from frame to to_frame (numbers from 1) of every pixel, from depth and the metadata poses."""
-    K = np.array(meta["intrinsics"]["left"])
-    h, w = depth.shape
-    cam_t = np.array(meta["frames"][frame - 1]["cameras"]["left"]["world_from_camera"])
-    cam_s = np.array(meta["frames"][to_frame - 1]["cameras"]["left"]["world_from_camera"])
-    points = (conventions.pixel_rays(K, w, h) * depth[..., None]).reshape(-1, 3)
-    world = points @ cam_t[:3, :3].T + cam_t[:3, 3]
-    return world, lambda moved: (conventions.project(K, conventions.world_to_camera(cam_s, moved))
-                                 .reshape(h, w, 2) - np.stack(np.meshgrid(np.arange(w), np.arange(h)), -1))
-
-
-def expected_flow(meta, index_pass, depth, frame, to_frame):
-    world, flow_of = analytic_flow(meta, frame, to_frame, np.where(np.isfinite(depth), depth, 1.0))
-    moved = world.copy()
-    ids = index_pass.reshape(-1)
-    for d_t, d_s in zip(meta["frames"][frame - 1]["drones"], meta["frames"][to_frame - 1]["drones"]):
-        motion = np.array(d_s["world_from_body"]) @ np.linalg.inv(np.array(d_t["world_from_body"]))
-        mine = ids == d_t["id"]
-        moved[mine] = world[mine] @ motion[:3, :3].T + motion[:3, 3]
-    return flow_of(moved)
-
-
-def interior(index_pass, depth, margin=2):
-    """Pixels away from object edges and depth discontinuities, on finite geometry."""
-    kernel = np.ones((2 * margin + 1, 2 * margin + 1), np.uint8)
-    keep = np.isfinite(depth)
-    for value in np.unique(index_pass):
-        region = (index_pass == value).astype(np.uint8)
-        edge = cv2.dilate(region, kernel) != cv2.erode(region, kernel)
-        keep &= ~edge
-    log_depth = np.log(np.where(np.isfinite(depth), depth, 1e6)).astype(np.float64)
-    jump = cv2.dilate(np.abs(cv2.Laplacian(log_depth, cv2.CV_64F)).astype(np.float32), kernel) > 0.05
-    return keep & ~jump
-
-
-def check_flow(out, render_dir, meta):
-    seq = meta["sequence"]
-    for frame in range(1, meta["frame_count"] + 1):
-        passes = read_passes(render_dir / "left" / f"{conventions.frame_name(frame)}.exr")
-        ok = interior(passes.index, passes.depth)
-        assert ok.sum() > 500
-        for product, to_frame in (("flow", frame + 1), ("flow_backward", frame - 1)):
-            path = out / "training" / product / seq / f"{conventions.frame_name(frame)}.flo"
-            if not 1 <= to_frame <= meta["frame_count"]:
+def check_flow(out, render_dir):
+    """The exported flow of every pixel, object edges included, equals the motion of its surface point."""
+    seq = RenderedSequence.load(render_dir)
+    name = seq.name
+    for index in range(seq.frame_count):
+        samples, _ = read_samples(seq, "left", index, with_flow=False)
+        assert np.isfinite(samples.depth).sum() > 500
+        for product, to_index in (("flow", index + 1), ("flow_backward", index - 1)):
+            path = out / "training" / product / name / f"{conventions.frame_name(index + 1)}.flo"
+            if not 0 <= to_index < seq.frame_count:
                 assert not path.exists()  # unknown: no file, NaN in flow_npy
                 continue
             exported = cv2.readOpticalFlow(str(path))
-            truth = expected_flow(meta, passes.index, passes.depth, frame, to_frame)
-            epe = np.linalg.norm(exported - truth, axis=-1)[ok]
-            moving = np.linalg.norm(truth, axis=-1)[ok]
-            assert moving.max() > 1.0  # the scene really moves
-            assert epe.mean() < 0.05, (product, frame, epe.mean())
-    flow4 = np.load(out / "training" / "flow_npy" / seq / f"{conventions.frame_name(meta['frame_count'])}.npy")
-    assert np.isnan(flow4[..., :2]).all()  # the last frame's forward flow is unknown
+            truth = predicted_flow(seq, samples.depth, samples.objects, index, to_index)
+            epe = np.linalg.norm(exported - truth, axis=-1)
+            assert np.linalg.norm(truth, axis=-1).max() > 1.0  # the scene really moves
+            assert epe.max() < 0.05, (product, index + 1, epe.max())
+    last = np.load(out / "training" / "flow_npy" / name / f"{conventions.frame_name(seq.frame_count)}.npy")
+    assert np.isnan(last[..., :2]).all()  # the last frame's forward flow is unknown
 
 
 def test_flow_objects_moving_horizontally_and_vertically_camera_still(tmp_path):
@@ -106,7 +74,7 @@ def test_flow_objects_moving_horizontally_and_vertically_camera_still(tmp_path):
         drones=[target("horizontal", [[-1.6, 0, 1.5], [-0.8, 0, 1.5]], library),
                 target("vertical", [[1.1, 0.5, 0.8], [1.1, 0.5, 1.6]], library)])
     out, render_dir = render(tmp_path, recipe)
-    check_flow(out, render_dir, load_metadata(render_dir))
+    check_flow(out, render_dir)
 
 
 def test_flow_camera_moving_and_rotating_with_sky(tmp_path):
@@ -119,7 +87,7 @@ def test_flow_camera_moving_and_rotating_with_sky(tmp_path):
         drones=[target("spinner", [[-1.0, 1.0, 1.4], [0.0, 0.2, 1.6], [1.0, 1.0, 1.5]], library, smooth=True)])
     out, render_dir = render(tmp_path, recipe)
     meta = load_metadata(render_dir)
-    check_flow(out, render_dir, meta)
+    check_flow(out, render_dir)
     # sky: no geometry, so the exported flow must be the rotation-induced flow at infinity (or invalid)
     passes = read_passes(render_dir / "left" / "frame_0001.exr")
     sky = ~np.isfinite(passes.depth)

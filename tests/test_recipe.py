@@ -51,7 +51,8 @@ def test_demo_resolves():
     r = load_recipe(DEMO)
     json.dumps(r)  # plain JSON data
     assert set(r) == {"name", "seed", "fps", "frames", "resolution", "scene", "camera", "drones",
-                      "render", "outputs"}
+                      "render", "ground_truth", "outputs"}
+    assert r["ground_truth"] == {"supersample": 1}
     assert (r["name"], r["seed"], r["fps"], r["frames"], r["resolution"]) == ("demo", 7, 24, 24, [320, 240])
     cam = r["camera"]
     assert cam["preset"] == "zed"
@@ -168,6 +169,11 @@ def test_overrides(tmp_path):
     ("outputs:\n  on: true\n", r"r\.yaml:7: outputs\.True: keys must be strings, got True .*quote the key\)"),
     ("render: {samples: 0}\n", r"r\.yaml:6: render\.samples: expected an integer in \[1, 100000\], got 0"),
     ("seed: true\n", r"r\.yaml:6: seed: expected an integer in \[0, 2147483647\], got True"),
+    ("ground_truth: {supersample: 5}\n",
+     r"r\.yaml:6: ground_truth\.supersample: expected an integer in \[1, 4\], got 5"),
+    ("ground_truth: {supersample: 2.0}\n",
+     r"r\.yaml:6: ground_truth\.supersample: expected an integer in \[1, 4\], got 2\.0"),
+    ("ground_truth: 2\n", r"r\.yaml:6: ground_truth: expected a mapping, got 2"),
 ])
 def test_error_lines(tmp_path, extra, expected):
     text = error_of(write(tmp_path, MINIMAL + extra))

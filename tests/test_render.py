@@ -7,20 +7,26 @@ import pytest
 
 from blendgen import conventions
 from blendgen.exr import read_passes
-from conftest import load_metadata
+from conftest import drone_ids, load_metadata
 
 pytestmark = pytest.mark.render
 
 
-def test_every_frame_has_both_views_with_four_passes_and_png(tiny_render):
+def test_every_frame_has_both_views_with_beauty_and_data_layers_and_png(tiny_render):
+    import OpenEXR
+
     _, render_dir = tiny_render
     meta = load_metadata(render_dir)
     assert meta["views"] == ["left", "right"] and meta["baseline"] == pytest.approx(0.12)
     for frame in range(1, meta["frame_count"] + 1):
         for view in ("left", "right"):
             stem = render_dir / view / conventions.frame_name(frame)
+            exr = OpenEXR.File(str(stem.with_suffix(".exr")), separate_channels=True)
+            types = {name: channel.pixels.dtype for part in exr.parts for name, channel in part.channels.items()}
+            assert types["beauty.Combined.R"] == np.float16  # the image; the data passes in full float:
+            assert {t for n, t in types.items() if n.startswith("data.") and ".Combined." not in n} == {
+                np.dtype(np.float32)}
             passes = read_passes(stem.with_suffix(".exr"))
-            assert passes.rgb.shape == (120, 160, 3)
             assert passes.vector.shape == (120, 160, 4)
             assert passes.depth.shape == passes.index.shape == (120, 160)
             assert stem.with_suffix(".png").stat().st_size > 0
@@ -34,7 +40,7 @@ def test_instance_ids_distinct_stable_and_listed(tiny_render):
     assert models["alpha"] == models["bravo"] == "micro_quad" and ids["alpha"] != ids["bravo"]
     K = np.array(meta["intrinsics"]["left"])
     for frame in meta["frames"]:
-        index = read_passes(render_dir / "left" / f"{conventions.frame_name(frame['frame'])}.exr").index
+        index = drone_ids(render_dir, frame["frame"])
         assert set(np.unique(index)) <= {0, *ids.values()}
         for drone in frame["drones"]:
             # the drone origin (inside its body) projects onto that drone's own id, every frame
@@ -66,12 +72,16 @@ def test_saved_blend_links_drones_and_keys_flight_and_cyclic_propellers(tiny_ren
 
     meta = load_metadata(render_dir)
     assert [lib.filepath for lib in bpy.data.libraries] == ["//drones.blend"]
+    indices = {(o["drone"], o["part"]): o["index"] for o in meta["objects"]}
+    assert sorted(indices.values()) == list(range(1, len(indices) + 1))  # one Object Index per part
     for drone in meta["drones"]:
         root = bpy.data.objects[f"drone_{drone['name']}"]
         for part in drone["parts"]:
             obj = next(o for o in root.children_recursive if o.override_library
                        and o.override_library.reference.name == part)
-            assert obj.data.library is not None and obj.pass_index == drone["id"]
+            assert obj.data.library is not None and obj.pass_index == indices[drone["id"], part]
+        spinning = {o["part"] for o in meta["objects"] if o["drone"] == drone["id"] and o["propeller"]}
+        assert spinning == set(drone["propellers"])
         follow = root.constraints["Follow Path"]
         assert follow.use_fixed_location
         offsets = [c for c in fcurves(root) if c.data_path == 'constraints["Follow Path"].offset_factor']
@@ -176,7 +186,7 @@ def test_demo_renders_every_frame_with_all_drones_in_view(tmp_path):
         for view in ("left", "right"):
             stem = render_dir / view / conventions.frame_name(frame)
             passes = read_passes(stem.with_suffix(".exr"))
-            assert passes.rgb is not None and passes.vector is not None
+            assert passes.vector is not None
             assert stem.with_suffix(".png").is_file()
     K = np.array(meta["intrinsics"]["left"])
     for frame in meta["frames"]:

@@ -79,7 +79,8 @@ def write_environment(path):
         props = bpy.data.collections.new(f"{name}_props")
         scene.collection.children.link(props)
         box = bpy.data.objects.new(f"{name}_box", mesh)
-        box.pass_index, box.location, box.scale = 5, (2.5, -2, 0), (0.05, 0.05, 0.05)
+        # in front of the camera, with a pass index that no drone part has
+        box.pass_index, box.location, box.scale = 999, (-1.0, -2, 1.0), (0.05, 0.05, 0.05)
         props.objects.link(box)
         scene.collection.objects.link(bpy.data.objects.new(f"{name}_camera", bpy.data.cameras.new(name)))
         light = bpy.data.objects.new(f"{name}_sun", bpy.data.lights.new(name, "SUN"))
@@ -96,8 +97,8 @@ def test_user_blend_environment_scene_by_name(tmp_path):
                                                                    "scene_name": "studio"}))
     red, green = image[..., 0].astype(float).mean(), image[..., 1].astype(float).mean()
     assert red > 2 * green  # the studio's red backdrop, not the other scene's green one
-    drone_ids = {d["id"] for d in meta["drones"]}
-    assert set(np.unique(passes.index)) <= drone_ids | {0}  # the box's pass index 5 was cleared
+    box = passes.depth < 1.5  # the box, 1.3 m ahead
+    assert box.sum() > 100 and (passes.index[box] == 0).all()  # its pass index 999 was cleared
     import bpy
 
     with bpy.data.libraries.load(str(tmp_path / "out" / "renders" / meta["sequence"] / "scene.blend")) as (saved, _):

@@ -27,11 +27,12 @@ def use_world_nodes(world):
 
 
 def use_multilayer_exr(image_settings):
-    """Full-float, lossless multilayer EXR holding every enabled pass."""
+    """Lossless multilayer EXR holding every enabled pass: colour (Combined) in half float, which
+    Blender 4.5 and 5.0 apply to colour passes only; Depth, Vector and Object Index stay float32."""
     if hasattr(image_settings, "media_type"):  # Blender 5.0
         image_settings.media_type = "MULTI_LAYER_IMAGE"
     image_settings.file_format = "OPEN_EXR_MULTILAYER"
-    image_settings.color_depth = "32"
+    image_settings.color_depth = "16"
     image_settings.exr_codec = "ZIP"
 
 

@@ -2,8 +2,13 @@
 
 Linking keeps the mesh data in the library (scene.blend stays small and the library stays the single
 source of each model); the per-drone override gives every drone its own objects, so each can carry its
-own Object Index (``pass_index`` = instance id; two plain instances of one collection would share it),
-colour and material, flight constraint and propeller animation.
+own Object Index (two plain instances of one collection would share it), colour and material, flight
+constraint and propeller animation.
+
+Object Index: every mesh part of every drone gets its own ``pass_index`` (1, 2, ... over the whole
+scene; 0 = not a drone), and the metadata's ``objects`` list maps each to its drone and part. A pixel's
+index thus names the rigid part whose surface it shows: its drone id (masks, boxes) and its exact
+motion (occlusions) both follow.
 """
 
 from dataclasses import dataclass, field
@@ -12,6 +17,9 @@ import bpy
 
 from blendgen.blender.drone_models import SPIN_PROPERTY, set_material
 from blendgen.errors import UserError
+
+
+MAX_OBJECT_INDEX = 32767  # Object.pass_index is a short
 
 
 class SceneError(UserError):
@@ -28,6 +36,12 @@ class Drone:
     parts: dict = field(default_factory=dict)  # library object name -> override object (meshes)
     propellers: list = field(default_factory=list)  # (override object, spin sign)
 
+    def objects(self):
+        """The metadata's ``objects`` entries of this drone's mesh parts."""
+        spinning = {obj.name for obj, _ in self.propellers}
+        return [{"index": obj.pass_index, "drone": self.id, "part": part, "propeller": obj.name in spinning}
+                for part, obj in self.parts.items()]
+
 
 def link_collection(library_path, name):
     with bpy.data.libraries.load(str(library_path), link=True) as (source, target):
@@ -41,8 +55,9 @@ def library_name(obj):
     return obj.override_library.reference.name
 
 
-def add_drone(scene, spec, drone_id, library_path, collection_name, library_label):
-    """Link ``collection_name`` from ``library_path`` as drone ``drone_id`` under a flying root empty."""
+def add_drone(scene, spec, drone_id, first_index, library_path, collection_name, library_label):
+    """Link ``collection_name`` from ``library_path`` as drone ``drone_id`` under a flying root empty;
+    its mesh parts get the Object Indices first_index, first_index + 1, ..."""
     linked = link_collection(library_path, collection_name)
     override = linked.override_hierarchy_create(scene, bpy.context.view_layer, do_fully_editable=True)
     root = bpy.data.objects.new(f"drone_{spec['name']}", None)
@@ -53,12 +68,16 @@ def add_drone(scene, spec, drone_id, library_path, collection_name, library_labe
     objects = sorted(override.all_objects, key=library_name)
     for index, obj in enumerate(o for o in objects if "prop" in library_name(o).lower()):
         drone.propellers.append((obj, obj.get(SPIN_PROPERTY, 1 if index % 2 == 0 else -1)))
+    if first_index + sum(obj.type == "MESH" for obj in objects) - 1 > MAX_OBJECT_INDEX:
+        raise SceneError(f"{library_path}: the drones have more than {MAX_OBJECT_INDEX} mesh parts in all "
+                         "(Blender's Object Index limit)")
     for obj in objects:
-        obj.pass_index = drone_id
+        obj.pass_index = 0
         obj.color = colour
         set_material(obj, spec["material"])
         if obj.parent is None:
             obj.parent = root
         if obj.type == "MESH":
+            obj.pass_index = first_index + len(drone.parts)
             drone.parts[library_name(obj)] = obj
     return drone

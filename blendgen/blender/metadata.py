@@ -82,6 +82,8 @@ def collect(scene, recipe, views, drones):
         "views": list(views),
         "baseline": recipe["camera"]["baseline"],
         "intrinsics": {view: K for view in views},
+        "supersample": recipe["ground_truth"]["supersample"],
+        "objects": [entry for d in drones for entry in d.objects()],
         "drones": [{
             "id": d.id, "name": d.spec["name"], "model": d.spec.get("model"),
             "library": d.library, "collection": d.collection,

@@ -1,8 +1,20 @@
-"""Render settings and the frame loop: per frame and view one multilayer EXR and one PNG.
+"""Render settings and the frame loop: per frame and view a multilayer EXR and a PNG.
 
-With ``render.final.enabled`` each view is rendered a second time with Cycles motion blur into
-``final_XXXX.png`` (image only). The clean render stays unblurred: with motion blur on, the Vector
-pass is all zeros, so flow, depth and masks always come from the clean EXR.
+Two view layers: ``beauty`` (the recipe's samples; Combined, the image) and ``data`` (one sample,
+a trivial override material; Depth, Vector and Object Index). Cycles accumulates the Vector pass over
+all samples and the pixel filter, so at an edge a many-sample Vector mixes the motions of both sides,
+while Depth and Object Index come from the first sample alone; a one-sample layer gives all three
+from the same ray, through the pixel centre (Cycles' first sample of a pixel goes there whatever the
+pixel filter; tests/test_exact_ground_truth.py checks edges against the pixel-centre rule), so they
+agree at every pixel. Both layers render in the same call and land in one EXR.
+
+With ``ground_truth.supersample`` k > 1 the data layer is rendered again at k times the resolution
+(``superres_XXXX.exr``): each sub-pixel's centre sampled once. For odd k its central sub-pixels are
+the pixel centres, so the standard-resolution data layer is not rendered (see
+``conventions.standard_data_rendered``).
+
+With ``render.final.enabled`` each view's beauty layer is rendered once more with Cycles motion blur
+into ``final_XXXX.png`` (image only): with motion blur on, the Vector pass is all zeros.
 """
 
 import sys
@@ -13,7 +25,9 @@ import bpy
 
 from blendgen import conventions
 from blendgen.atomic import atomic_write
-from blendgen.blender import compat
+from blendgen.blender import compat, stamps
+
+BEAUTY, DATA = "beauty", "data"  # view layer names, also the layer prefixes of the EXR channels
 
 
 def warn(message):
@@ -70,42 +84,71 @@ def configure(scene, recipe):
     scene.view_settings.exposure = settings["exposure"]
     render.motion_blur_shutter = settings["final"]["shutter"]
     render.motion_blur_position = "CENTER"  # the blur is centred on the frame time the labels are for
-    layer = scene.view_layers[0]
-    layer.use_pass_z = layer.use_pass_vector = layer.use_pass_object_index = True
+    for stamp in (p.identifier for p in render.bl_rna.properties if p.identifier.startswith("use_stamp")):
+        setattr(render, stamp, False)  # no dates or timings in the files: same recipe, same bytes
+    beauty = scene.view_layers[0]
+    beauty.name = BEAUTY
+    data = scene.view_layers.new(DATA)
+    data.use_pass_z = data.use_pass_vector = data.use_pass_object_index = True
+    data.samples = 1
+    data.cycles.use_denoising = False
+    data.material_override = _data_material()
+    cycles.use_layer_samples = "USE"
+
+
+def _data_material():
+    """Black emission: no light is sampled and nothing bounces, the data layer's shading costs ~nothing."""
+    material = compat.node_material("blendgen_data")
+    nodes = material.node_tree.nodes
+    nodes.clear()
+    emission = nodes.new("ShaderNodeEmission")
+    emission.inputs["Strength"].default_value = 0.0
+    material.node_tree.links.new(emission.outputs[0], nodes.new("ShaderNodeOutputMaterial").inputs["Surface"])
+    return material
 
 
 def _save(image, scene, path, use_format):
     use_format(scene.render.image_settings)
     with atomic_write(path) as temp:
         image.save_render(str(temp), scene=scene)
+        stamps.scrub(temp)
 
 
-def _render(scene, motion_blur):
+def render_layers(scene, layers, scale=1, motion_blur=False):
+    """Render the named view layers at ``scale`` times the resolution; returns the Render Result."""
+    for layer in scene.view_layers:
+        layer.use = layer.name in layers
+    scene.render.resolution_percentage = 100 * scale
     scene.render.use_motion_blur = motion_blur
     bpy.ops.render.render(write_still=False)
     scene.render.use_motion_blur = False
+    scene.render.resolution_percentage = 100
     return bpy.data.images["Render Result"]
 
 
-def render_frames(scene, views, render_dir, log=print, final=False):
-    """Render every frame of every view into render_dir/<view>/frame_XXXX.{exr,png} (and, with
-    ``final``, the motion-blurred render_dir/<view>/final_XXXX.png)."""
+def render_frames(scene, views, render_dir, log=print, final=False, supersample=1):
+    """Render every frame of every view into render_dir/<view>/: frame_XXXX.{exr,png}, with
+    ``supersample`` > 1 superres_XXXX.exr, with ``final`` the motion-blurred final_XXXX.png."""
     folders = {view: Path(render_dir) / view for view in views}
     for folder in folders.values():
         folder.mkdir(parents=True, exist_ok=True)
     frames = range(scene.frame_start, scene.frame_end + 1)
+    layers = [BEAUTY, DATA] if conventions.standard_data_rendered(supersample) else [BEAUTY]
     started = time.monotonic()
     for done, frame in enumerate(frames, start=1):
         tic = time.monotonic()
         scene.frame_set(frame)
         for view, camera in views.items():
             scene.camera = camera
-            result = _render(scene, motion_blur=False)
+            result = render_layers(scene, layers)
             stem = folders[view] / conventions.frame_name(frame)
             _save(result, scene, stem.with_suffix(".exr"), compat.use_multilayer_exr)
             _save(result, scene, stem.with_suffix(".png"), compat.use_png)
+            if supersample > 1:
+                result = render_layers(scene, [DATA], scale=supersample)
+                _save(result, scene, folders[view] / conventions.superres_name(frame), compat.use_multilayer_exr)
             if final:
-                result = _render(scene, motion_blur=True)
+                result = render_layers(scene, [BEAUTY], motion_blur=True)
                 _save(result, scene, folders[view] / conventions.final_name(frame), compat.use_png)
         per_frame = time.monotonic() - tic
         eta = (time.monotonic() - started) / done * (len(frames) - done)

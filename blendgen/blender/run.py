@@ -7,13 +7,13 @@ import shutil
 from pathlib import Path
 
 import bpy
-import numpy as np
 
 from blendgen.atomic import atomic_write
 from blendgen.blender import drone_models, flight, metadata, propellers, render
 from blendgen.blender.cameras import add_observer
 from blendgen.blender.drones import add_drone
 from blendgen.blender.scenes import build_environment
+from blendgen.formats.npz import write_npz
 
 LIBRARY_NAME = "drones.blend"
 
@@ -41,7 +41,8 @@ def build_scene(recipe, render_dir):
     drones = []
     for drone_id, spec in enumerate(recipe["drones"], start=1):
         library, collection, label = _drone_source(spec, render_dir)
-        drone = add_drone(scene, spec, drone_id, library, collection, label)
+        first_index = 1 + sum(len(d.parts) for d in drones)
+        drone = add_drone(scene, spec, drone_id, first_index, library, collection, label)
         path = flight.make_path(f"path_{spec['name']}", spec["flight"]["points"], spec["flight"]["smooth"],
                                 scene.collection)
         flight.fly(drone.root, path, spec["flight"], recipe["fps"], recipe["frames"])
@@ -73,9 +74,9 @@ def render_sequence(recipe, out_root, log=print):
         f"on the {render.device_name(scene)}")
     _write_json(render_dir / "metadata.json", metadata.collect(scene, recipe, views, drones))
     with atomic_write(render_dir / "meshes.npz") as temp:
-        with open(temp, "wb") as handle:
-            np.savez_compressed(handle, **metadata.mesh_arrays(drones))
+        write_npz(temp, metadata.mesh_arrays(drones))
     scene.frame_set(scene.frame_start)
     bpy.ops.wm.save_as_mainfile(filepath=str(render_dir / "scene.blend"), relative_remap=True, copy=True)
-    render.render_frames(scene, views, render_dir, log, final=recipe["render"]["final"]["enabled"])
+    render.render_frames(scene, views, render_dir, log, final=recipe["render"]["final"]["enabled"],
+                         supersample=recipe["ground_truth"]["supersample"])
     return render_dir

@@ -1,4 +1,4 @@
-"""Optical flow from the Vector pass, the background's rotation flow, and occlusion masks."""
+"""Optical flow from the Vector pass and the background's rotation flow."""
 
 from __future__ import annotations
 
@@ -63,24 +63,3 @@ def frame_flows(vector, background, K, pose, pose_prev=None, pose_next=None):
 def known_flow(flow: np.ndarray) -> np.ndarray:
     """(H,W) bool: both components finite (NaN and inf propagate through the sum)."""
     return np.isfinite(flow[..., 0] + flow[..., 1])
-
-
-def occlusion_mask(forward: np.ndarray, backward_next: np.ndarray) -> np.ndarray:
-    """Pixels occluded at t+1 (H,W) bool: leaving the frame or forward-backward inconsistent.
-
-    The backward flow of t+1 is sampled bilinearly at x + f; inconsistent where
-    |f + b|^2 > 0.01 (|f|^2 + |b|^2) + 0.5 (Sundaram, Brox & Keutzer 2010). Pixels with unknown
-    forward flow are not marked (the invalid mask covers them).
-    """
-    height, width = forward.shape[:2]
-    valid = known_flow(forward)
-    fu, fv = cv2.split(forward)
-    fu, fv = np.where(valid, fu, np.float32(0)), np.where(valid, fv, np.float32(0))
-    map_x = fu + np.arange(width, dtype=np.float32)[None, :]
-    map_y = fv + np.arange(height, dtype=np.float32)[:, None]
-    bu, bv = cv2.split(cv2.remap(backward_next, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE))
-    leaving = (map_x < -0.5) | (map_x > width - 0.5) | (map_y < -0.5) | (map_y > height - 0.5)
-    su, sv = fu + bu, fv + bv
-    with np.errstate(invalid="ignore"):
-        mismatch = su * su + sv * sv > np.float32(0.01) * (fu * fu + fv * fv + bu * bu + bv * bv) + np.float32(0.5)
-    return valid & (leaving | mismatch | ~np.isfinite(bu + bv))

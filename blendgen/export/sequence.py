@@ -13,26 +13,29 @@ import cv2
 import numpy as np
 
 from blendgen.conventions import frame_name
-from blendgen.exr import read_passes
 from blendgen.export import depth as depth_products
 from blendgen.export.corridor import corridor_csv
 from blendgen.export.disparity import disparity_range, ground_truth_disparity, matched_disparity
 from blendgen.export.files import place_rgb_png, write_npy, write_text
 from blendgen.export.final import final_jobs
-from blendgen.export.flow import frame_flows, known_flow, occlusion_mask
+from blendgen.export.flow import known_flow
 from blendgen.export.localisation import localisation_csv
 from blendgen.export.mot import write_mot
 from blendgen.export.objects import frame_records, labels_document, labels_json
+from blendgen.export.occlusion import flow_occlusions, moved_depth, stereo_occlusions
 from blendgen.export.outputs import resolve_outputs
+from blendgen.export.samples import Samples, read_samples
 from blendgen.export.silhouettes import load_meshes
 from blendgen.export.source import RenderedSequence
+from blendgen.export.spring import SpringLayout, link_spring_tree
+from blendgen.export.superres import all_subsamples, superres_jobs
 from blendgen.export.visdrone import visdrone_text
 from blendgen.formats.cam import write_cam
 from blendgen.formats.dpt import write_dpt
 from blendgen.formats.flo import write_flo
 from blendgen.formats.flow_viz import write_flow_viz
 from blendgen.formats.kitti import write_kitti_disparity, write_kitti_flow
-from blendgen.formats.masks import write_mask16, write_mask8
+from blendgen.formats.masks import write_mask16, write_mask8, write_labels8
 from blendgen.formats.pfm import write_pfm
 from blendgen.formats.sintel_disparity import write_sintel_disparity
 
@@ -46,11 +49,12 @@ class SequenceExport:
 
 @dataclass
 class _Frame:
-    """What one left EXR gives, read once and kept while the next frame needs it."""
-    ids: np.ndarray  # Object Index pass (H,W) int32
-    planar: np.ndarray
-    forward: np.ndarray | None
-    backward: np.ndarray | None
+    """What one frame's EXRs give, read once and kept while a neighbouring frame needs it."""
+    left: Samples  # the left view's pixel-centre samples
+    fine: Samples | None  # the left view's super-resolved samples (supersample > 1); dropped once used
+    right_depth: np.ndarray | None  # the right view's planar depth (stereo occlusions)
+    ids: np.ndarray  # (H,W) drone id per pixel, 0 = none
+    parts: np.ndarray  # (H,W) part label per pixel (conventions PART_*)
 
 
 class _Layout:
@@ -58,24 +62,19 @@ class _Layout:
 
     def __init__(self, root: Path, sequence: str):
         self.root, self.sequence = root, sequence
+        self.spring = SpringLayout(root, sequence)
 
     def training(self, product: str, frame: int, suffix: str) -> Path:
         return self.root / "training" / product / self.sequence / f"{frame_name(frame)}{suffix}"
 
 
-def _read_frame(seq: RenderedSequence, index: int, with_flow: bool) -> _Frame:
-    passes = read_passes(seq.exr("left", index + 1))
-    planar = depth_products.planar_depth(passes.depth)
-    background = np.isinf(planar)
-    forward = backward = None
-    if with_flow:
-        last = seq.frame_count - 1
-        forward, backward = frame_flows(
-            passes.vector, background, seq.K("left"), seq.camera_pose(index),
-            pose_prev=seq.camera_pose(index - 1) if index > 0 else None,
-            pose_next=seq.camera_pose(index + 1) if index < last else None,
-        )
-    return _Frame(passes.index, planar, forward, backward)
+def _read_frame(seq: RenderedSequence, index: int, flags: dict) -> _Frame:
+    left, fine = read_samples(seq, "left", index, flags["flow"])
+    right = None
+    if seq.stereo and flags["disparity"]:
+        right = read_samples(seq, "right", index, False, keep_fine=False)[0].depth
+    drone_of, part_of = seq.object_tables
+    return _Frame(left, fine, right, drone_of[left.objects], part_of[left.objects])
 
 
 def _write_flow_npy(path: Path, forward: np.ndarray, backward: np.ndarray) -> None:
@@ -86,8 +85,21 @@ def _write_invalid(path: Path, forward: np.ndarray) -> None:
     write_mask8(path, ~known_flow(forward))
 
 
-def _write_occlusions(path: Path, forward: np.ndarray, backward_next: np.ndarray) -> None:
-    write_mask8(path, occlusion_mask(forward, backward_next))
+def _write_flow_occlusions(unmatched_path: Path, out_of_frame_path: Path, flow: np.ndarray, frame: _Frame,
+                           other: _Frame, seq: RenderedSequence, index: int, to_index: int) -> None:
+    """Pixels not seen at ``to_index`` (occluded or out of frame), and those out of frame alone."""
+    here = frame.left
+    z = moved_depth(here.depth, here.objects, seq.K("left"), seq.camera_pose(index), seq.camera_pose(to_index),
+                    seq.object_motions(index, to_index))
+    occluded, out_of_frame = flow_occlusions(flow, z, other.left.depth)
+    write_mask8(unmatched_path, occluded | out_of_frame)
+    write_mask8(out_of_frame_path, out_of_frame)
+
+
+def _write_stereo_occlusions(out: _Layout, frame_number: int, frame: _Frame, K: np.ndarray, baseline: float) -> None:
+    occluded, out_of_frame = stereo_occlusions(frame.left.depth, frame.right_depth, float(K[0, 0]), baseline)
+    write_mask8(out.training("occlusions_stereo", frame_number, ".png"), occluded)
+    write_mask8(out.training("outofframe", frame_number, ".png"), out_of_frame)
 
 
 def _write_radial_depth(path: Path, planar: np.ndarray, K: np.ndarray) -> None:
@@ -110,24 +122,42 @@ def _write_matched_disparity(path: Path, left_png: Path, right_png: Path, planar
     write_pfm(path, matched_disparity(left, right, disparity_range(max_disparity, left.shape[1])))
 
 
-def _flow_jobs(out: _Layout, frame: int, current: _Frame, following: _Frame | None,
-               backward_flo: bool) -> list[Callable[[], None]]:
-    forward, backward = current.forward, current.backward
-    jobs = [partial(_write_flow_npy, out.training("flow_npy", frame, ".npy"), forward, backward)]
-    if frame > 1 and backward_flo:
-        jobs.append(partial(write_flo, out.training("flow_backward", frame, ".flo"), backward))
+def _write_scene_maps(out: _Layout, frame: int, samples: Samples) -> None:
+    """Rigid (every sub-pixel shows the static scene: camera-only motion) and sky (every sub-pixel
+    shows the background) maps."""
+    k = samples.scale
+    write_mask8(out.training("rigid", frame, ".png"), all_subsamples(samples.objects == 0, k))
+    write_mask8(out.training("sky", frame, ".png"), all_subsamples(np.isinf(samples.depth), k))
+
+
+def _flow_jobs(out: _Layout, seq: RenderedSequence, flags: dict, index: int, current: _Frame,
+               previous: _Frame | None, following: _Frame | None) -> list[Callable[[], None]]:
+    frame = index + 1
+    forward, backward = current.left.forward, current.left.backward
+    jobs = [partial(_write_flow_npy, out.training("flow_npy", frame, ".npy"), forward, backward),
+            partial(_write_scene_maps, out, frame, current.left if current.fine is None else current.fine)]
+    if previous is not None and flags["backward_flow"]:  # the first frame has no backward flow
+        jobs += [
+            partial(write_flo, out.training("flow_backward", frame, ".flo"), backward),
+            partial(_write_flow_occlusions, out.training("occlusions_backward", frame, ".png"),
+                    out.training("outofframe_flow_backward", frame, ".png"), backward, current, previous,
+                    seq, index, index - 1),
+        ]
     if following is not None:  # the last frame has no forward flow
         jobs += [
             partial(write_flo, out.training("flow", frame, ".flo"), forward),
             partial(write_flow_viz, out.training("flow_viz", frame, ".png"), forward),
             partial(write_kitti_flow, out.training("flow_kitti", frame, ".png"), forward),  # valid = finite
             partial(_write_invalid, out.training("invalid", frame, ".png"), forward),
-            partial(_write_occlusions, out.training("occlusions", frame, ".png"), forward, following.backward),
+            partial(_write_flow_occlusions, out.training("occlusions", frame, ".png"),
+                    out.training("outofframe_flow", frame, ".png"), forward, current, following,
+                    seq, index, index + 1),
         ]
     return jobs
 
 
-def _frame_jobs(out, seq, flags, index, current: _Frame, following: _Frame | None) -> list[Callable[[], None]]:
+def _frame_jobs(out, seq, flags, index, current: _Frame, previous: _Frame | None,
+                following: _Frame | None) -> list[Callable[[], None]]:
     """Every file write of the frame at 0-based ``index``, as independent jobs."""
     frame = index + 1
     K = seq.K("left")
@@ -137,20 +167,25 @@ def _frame_jobs(out, seq, flags, index, current: _Frame, following: _Frame | Non
                  partial(place_rgb_png, seq.png("right", frame), out.training("clean_right", frame, ".png"))]
     jobs += final_jobs(seq, frame, out.training)
     if flags["flow"]:
-        jobs += _flow_jobs(out, frame, current, following, flags["backward_flow"])
+        jobs += _flow_jobs(out, seq, flags, index, current, previous, following)
     if flags["depth"]:
-        jobs += [partial(write_dpt, out.training("depth", frame, ".dpt"), current.planar),
+        jobs += [partial(write_dpt, out.training("depth", frame, ".dpt"), current.left.depth),
                  partial(write_cam, out.training("camdata_left", frame, ".cam"), K, seq.camera_pose(index))]
     if flags["radial_depth"]:
-        jobs.append(partial(_write_radial_depth, out.training("depth_radial", frame, ".dpt"), current.planar, K))
+        jobs.append(partial(_write_radial_depth, out.training("depth_radial", frame, ".dpt"), current.left.depth, K))
     baseline = seq.metadata["baseline"]
     if seq.stereo and flags["disparity"]:
-        jobs.append(partial(_write_true_disparities, out, frame, current.planar, K, baseline))
+        jobs += [partial(_write_true_disparities, out, frame, current.left.depth, K, baseline),
+                 partial(_write_stereo_occlusions, out, frame, current, K, baseline)]
     if seq.stereo and flags["stereo_matching"]:
         jobs.append(partial(_write_matched_disparity, out.training("disparities_sgbm", frame, ".pfm"),
-                            seq.png("left", frame), seq.png("right", frame), current.planar, K, baseline))
+                            seq.png("left", frame), seq.png("right", frame), current.left.depth, K, baseline))
     if flags["masks"]:
-        jobs.append(partial(write_mask16, out.training("instance_masks", frame, ".png"), current.ids))
+        jobs += [partial(write_mask16, out.training("instance_masks", frame, ".png"), current.ids),
+                 partial(write_labels8, out.training("parts", frame, ".png"), current.parts)]
+    if current.fine is not None:
+        jobs += superres_jobs(seq, flags, index, current.fine, out.training, out.spring,
+                              forward=following is not None, backward=previous is not None)
     return jobs
 
 
@@ -169,22 +204,27 @@ def export_sequence(render_dir: str | Path, root: str | Path, outputs: dict | No
     width, height = seq.size
     records: list[dict] = []
     # Files are encoded and written on worker threads (PNG encoding and NumPy release the GIL)
-    # while the main thread reads the next EXR; a frame's writes are awaited after the next
-    # frame's are submitted, so at most two frames of arrays are held.
+    # while the main thread reads the next EXRs; a frame's writes are awaited after the next
+    # frame's are submitted, so at most three frames of arrays are held (the previous, the current
+    # and the next one, whose depths the occlusion tests read), super-resolved samples of two.
     with ThreadPoolExecutor(max_workers=len(os.sched_getaffinity(0))) as pool:
         pending: list = []
-        current = _read_frame(seq, 0, flags["flow"])
+        previous, current = None, _read_frame(seq, 0, flags)
         for index in range(seq.frame_count):
-            # the occlusion mask of frame t needs the backward flow of t+1: read one frame ahead
-            following = _read_frame(seq, index + 1, flags["flow"]) if index + 1 < seq.frame_count else None
-            submitted = [pool.submit(job) for job in _frame_jobs(out, seq, flags, index, current, following)]
+            # the occlusions of frame t test against the depth of t-1 and t+1: read one frame ahead
+            following = _read_frame(seq, index + 1, flags) if index + 1 < seq.frame_count else None
+            jobs = _frame_jobs(out, seq, flags, index, current, previous, following)
+            submitted = [pool.submit(job) for job in jobs]
             records += frame_records(seq.metadata["frames"][index], seq.drone_names(), current.ids,
                                      meshes, seq.K("left"), width, height)
             for future in pending:
                 future.result()  # re-raises a failed write
-            pending, current = submitted, following
+            current.fine = None  # the jobs hold what they need of it
+            pending, previous, current = submitted, current, following
         for future in pending:
             future.result()
+    if seq.supersample > 1:
+        link_spring_tree(seq, out.spring, out.training)
     labels = labels_document(seq.name, width, height, seq.metadata["fps"], seq.frame_count, records)
     write_text(out.root / "training" / "objects" / f"{seq.name}.json", labels_json(labels))
     clean = [out.training("clean", frame, ".png") for frame in range(1, seq.frame_count + 1)]

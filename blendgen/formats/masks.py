@@ -56,6 +56,15 @@ def write_mask8(path: str | os.PathLike, mask: np.ndarray) -> None:
     write_png(path, mask.astype(np.uint8) * np.uint8(255))
 
 
+def write_labels8(path: str | os.PathLike, labels: np.ndarray) -> None:
+    """Write a label image (H,W) with values 0..255 as an 8-bit PNG, values unchanged."""
+    labels = np.asarray(labels)
+    if labels.ndim != 2 or not np.issubdtype(labels.dtype, np.integer) or (labels.size and
+                                                                          (labels.min() < 0 or labels.max() > 255)):
+        raise ValueError(f"labels must be an integer (H,W) array of 0..255, got {labels.dtype} {labels.shape}")
+    write_png(path, labels.astype(np.uint8))
+
+
 def read_mask8(path: str | os.PathLike) -> np.ndarray:
     """Read an 8-bit mask PNG as (H,W) bool (nonzero = true, as in MPI Sintel)."""
     image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)

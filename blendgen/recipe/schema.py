@@ -287,6 +287,12 @@ RENDER = Map({
 }, default={})
 
 
+# How the data passes (flow, depth, object ids) are sampled; see conventions "Point samples".
+GROUND_TRUTH = Map({
+    "supersample": Int(1, 4, default=1, doc="k: data passes also at k x k sub-pixels per pixel (1: off)"),
+}, default={})
+
+
 def finish_recipe(out, given, path, ctx):
     camera = out["camera"]
     resolve_flights(out, ctx)
@@ -313,6 +319,7 @@ RECIPE = Map({
     "camera": CAMERA,
     "drones": List(DRONE, min_len=1, max_len=64, unique="name", required=True, what="drones"),
     "render": RENDER,
+    "ground_truth": GROUND_TRUTH,
     "outputs": Map({k: Bool(default=None if k in STEREO_OUTPUTS else True) for k in OUTPUTS},
                    default={}),
 }, finish=finish_recipe, what="a mapping (the recipe)")
