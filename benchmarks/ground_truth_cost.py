@@ -77,7 +77,8 @@ def main() -> int:
             for name, seconds in medians.items():
                 ratio = seconds / medians["beauty"]
                 target = TARGETS.get((name, samples))
-                verdict = "" if target is None else f"  (target <= {target:.2f}: {'ok' if ratio <= target else 'MISSED'})"
+                verdict = "" if target is None else \
+                    f"  (target <= {target:.2f}: {'ok' if ratio <= target else 'MISSED'})"
                 failed |= target is not None and ratio > target
                 print(f"{samples:3d} samples  {name:14s} {ratio:5.2f} x beauty{verdict}")
     return 1 if failed else 0

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import os
+import re
 import secrets
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+# ours (below), and Blender's own while it saves a .blend file
+_TEMPORARY = re.compile(r"\..*\.tmp-[0-9a-f]{8}(\..*)?|.*\.blend@")
 
 
 @contextmanager
@@ -26,3 +30,11 @@ def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def remove_temporaries(folder: str | os.PathLike) -> None:
+    """Delete the temporary files that writers killed mid-write (SIGKILL, a crash) left below ``folder``."""
+    for dirpath, _, names in os.walk(folder):
+        for name in names:
+            if _TEMPORARY.fullmatch(name):
+                os.unlink(os.path.join(dirpath, name))

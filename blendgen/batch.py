@@ -96,18 +96,14 @@ def write_recipes(recipes: list[dict], out_root) -> list[Path]:
     return paths
 
 
-def run_batch(batch_file, count: int, seed: int, out_root, overrides=None, export=True, log=print):
-    """Expand, write and validate every sequence, then render them all into ``out_root`` (and export)."""
+def run_batch(batch_file, count: int, seed: int, out_root, overrides=None, options=None) -> int:
+    """Expand, write and validate every sequence, then render (and export) them all into ``out_root``
+    (blendgen.orchestrate.run with ``options``); returns the exit status."""
     if count < 1:
         raise RecipeError(f"expected a count >= 1, got {count}", file=batch_file)
     paths = write_recipes(expand(batch_file, count, seed), out_root)
     recipes = [load_recipe(path, overrides) for path in paths]
-    log(f"blendgen: batch of {count} sequences (seed {seed}): recipes in {Path(out_root) / 'recipes'}")
-    from blendgen.blender.run import render_sequence  # imports bpy: only after every recipe is valid
+    print(f"blendgen: batch of {count} sequences (seed {seed}): recipes in {Path(out_root) / 'recipes'}")
+    from blendgen.orchestrate.runner import run
 
-    for recipe in recipes:
-        render_sequence(recipe, out_root, log)
-    if export:
-        from blendgen.export import export_dataset
-
-        export_dataset(out_root, log=log)
+    return run(recipes, out_root, options)

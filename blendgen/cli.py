@@ -22,12 +22,46 @@ def render_overrides(args) -> dict:
     return {key: value for key, value in names.items() if value is not None}
 
 
-def add_render_arguments(parser):
-    parser.add_argument("recipe", type=Path, help="YAML recipe of one sequence")
+def add_recipe_arguments(parser):
+    """-o and the quick-preview overrides (also taken by blendgen/blender/entry.py)."""
     parser.add_argument("-o", "--output", type=Path, required=True, help="dataset root to render into")
     parser.add_argument("--frames", type=int, help="override the recipe's frame count")
     parser.add_argument("--resolution", type=_resolution, help="override the resolution, WxH")
     parser.add_argument("--samples", type=int, help="override the Cycles samples")
+
+
+def _add_run_arguments(parser):
+    add_recipe_arguments(parser)
+    parser.add_argument("--no-export", action="store_true", help="only render the raw passes")
+    parser.add_argument("--workers", type=_positive, help="render processes at a time on this machine "
+                        "(default: one per GPU for GPU recipes, else 1)")
+    parser.add_argument("--cluster", metavar="ADDRESS", help="run on Ray: 'ray' (a local Ray), 'auto' (the "
+                        "cluster this machine belongs to), ray://HOST:PORT or a cluster address")
+    parser.add_argument("--cpus-per-unit", type=_positive, default=1, help="with --cluster: CPUs (Cycles "
+                        "threads) each render asks for (default 1)")
+    parser.add_argument("--chunk", type=_positive, help="frames per render unit (default: whole sequences)")
+    parser.add_argument("--retries", type=int, default=2, help="attempts after a unit crashes (default 2)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="render sequences again that the output root holds from another recipe")
+    parser.add_argument("--verbose", action="store_true", help="show Blender's output (default: logs/)")
+
+
+def _positive(text):
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
+def _run_options(args):
+    from blendgen.orchestrate.runner import Options
+
+    return Options(workers=args.workers, cluster=args.cluster, chunk=args.chunk, retries=args.retries,
+                   overwrite=args.overwrite, export=not args.no_export, verbose=args.verbose,
+                   cpus_per_unit=args.cpus_per_unit)
 
 
 def _validate(args):
@@ -39,24 +73,23 @@ def _validate(args):
 
 
 def _render(args):
+    from blendgen.orchestrate.runner import run
     from blendgen.recipe import load_recipe
+    from blendgen.recipe.errors import RecipeError
 
-    recipe = load_recipe(args.recipe, render_overrides(args))
-    from blendgen.blender.run import render_sequence  # imports bpy: only after the recipe is valid
-
-    render_sequence(recipe, args.output)
-    if not args.no_export:
-        from blendgen.export import export_dataset
-
-        export_dataset(args.output)
-    return 0
+    recipes = [load_recipe(path, render_overrides(args)) for path in args.recipe]
+    names = [recipe["name"] for recipe in recipes]
+    for path, name in zip(args.recipe, names):
+        if names.count(name) > 1:
+            raise RecipeError(f"expected a name no other recipe of the command has, got {name!r}", file=path,
+                              keypath=("name",))
+    return run(recipes, args.output, _run_options(args))
 
 
 def _batch(args):
     from blendgen.batch import run_batch
 
-    run_batch(args.recipe, args.count, args.seed, args.output, render_overrides(args), not args.no_export)
-    return 0
+    return run_batch(args.recipe, args.count, args.seed, args.output, render_overrides(args), _run_options(args))
 
 
 def _export(args):
@@ -95,16 +128,16 @@ def build_parser():
     validate.add_argument("recipe", type=Path)
     validate.set_defaults(run=_validate)
 
-    render = commands.add_parser("render", help="render a recipe (then export the dataset)")
-    add_render_arguments(render)
-    render.add_argument("--no-export", action="store_true", help="only render the raw passes")
+    render = commands.add_parser("render", help="render recipes (then export the dataset)")
+    render.add_argument("recipe", type=Path, nargs="+", help="YAML recipes, one sequence each")
+    _add_run_arguments(render)
     render.set_defaults(run=_render)
 
     batch = commands.add_parser("batch", help="expand a recipe with ranges/choices into N sequences, render them")
-    add_render_arguments(batch)
+    batch.add_argument("recipe", type=Path, help="YAML batch recipe")
+    _add_run_arguments(batch)
     batch.add_argument("--count", type=int, required=True, help="number of sequences")
     batch.add_argument("--seed", type=int, default=0, help="batch seed (same seed, same sequences)")
-    batch.add_argument("--no-export", action="store_true", help="only render the raw passes")
     batch.set_defaults(run=_batch)
 
     export = commands.add_parser("export", help="(re-)export ground truth from rendered EXRs, without Blender")

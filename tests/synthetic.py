@@ -166,7 +166,8 @@ def build(root: Path, name: str, setup: Setup) -> Path:
                            "velocity": (velocity / max(after - before, 1)).tolist(), "propeller_angles": [],
                            "parts": {"body": body.tolist()}})
         frames.append({"frame": frame, "time": k / setup.fps, "cameras": cameras, "drones": drones})
-    recipe = {"name": name}
+    recipe = {"name": name, "seed": 0, "camera": {"baseline": setup.baseline}, "ground_truth": {"supersample": 1},
+              "render": {"final": {"enabled": False}}, "drones": [{"library": "boxes.blend"} for _ in setup.drones]}
     if setup.outputs is not None:
         recipe["outputs"] = setup.outputs
     metadata = {

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import blendgen, load_metadata, tiny_recipe, write_recipe
+from conftest import blendgen, compared_files, load_metadata, tiny_recipe, write_recipe
 
 BAD = {
     "unknown key": (dict(fsp=24), "unknown key 'fsp' (did you mean 'fps'?)"),
@@ -65,14 +65,10 @@ def test_same_recipe_and_seed_give_the_same_bytes(tmp_path):
                                                 ground_truth={"supersample": 3}))
     for run in ("a", "b"):
         blendgen("render", recipe, "-o", tmp_path / run)
-    a, b = (tmp_path / run for run in ("a", "b"))
-    files = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
-    assert files == sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
-    # Blender's .blend files hold memory addresses; yolo/data.yaml names its own (absolute) root
-    compared = [f for f in files if f.suffix != ".blend" and f != Path("yolo/data.yaml")]
-    assert {f.suffix for f in compared} >= {".png", ".exr", ".json", ".npz", ".flo", ".flo5", ".dsp5"}
-    different = [str(f) for f in compared if (a / f).read_bytes() != (b / f).read_bytes()]
-    assert not different
+    a, b = (compared_files(tmp_path / run) for run in ("a", "b"))
+    assert sorted(a) == sorted(b)
+    assert {Path(name).suffix for name in a} >= {".png", ".exr", ".json", ".npz", ".flo", ".flo5", ".dsp5"}
+    assert not [name for name in a if a[name] != b[name]]
 
 
 @pytest.mark.render
@@ -80,8 +76,8 @@ def test_gpu_request_renders_on_a_gpu_or_falls_back_to_the_cpu_with_a_warning(tm
     recipe = write_recipe(tmp_path, tiny_recipe(frames=2, resolution=[32, 24], render={"samples": 1, "device": "gpu"}))
     result = blendgen("render", recipe, "-o", tmp_path / "out", "--no-export")
     warned = "warning: render.device is 'gpu' but no GPU is available; rendering on the CPU" in result.stderr
-    if " on the CPU" in result.stdout:
+    if "render tiny 1-2: done in " in result.stderr and " s on the CPU" in result.stderr:
         assert warned
     else:
-        assert " on the GPU (" in result.stdout and not warned
+        assert " s on the GPU (" in result.stderr and not warned
     assert (tmp_path / "out" / "renders" / "tiny" / "right" / "frame_0002.exr").exists()

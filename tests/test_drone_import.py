@@ -5,7 +5,6 @@ import pytest
 import trimesh
 
 from blendgen import conventions
-from blendgen.exr import read_passes
 from blendgen.meshes import MeshError, load_drone
 from conftest import blendgen, drone_ids, load_metadata, tiny_recipe, write_recipe
 

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from blendgen import conventions
-from blendgen.exr import read_passes
 from blendgen.recipe import load_recipe
 from blendgen.recipe.schema import DRONE_MATERIALS, DRONE_MODELS
 from conftest import blendgen, drone_ids, load_metadata, tiny_recipe, write_recipe

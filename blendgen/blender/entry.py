@@ -13,14 +13,16 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from blendgen.cli import add_render_arguments, render_overrides  # noqa: E402
-from blendgen.errors import UserError  # noqa: E402
+from blendgen.cli import add_recipe_arguments, render_overrides  # noqa: E402
+from blendgen.errors import UserError, report_warnings  # noqa: E402
 
 
 def main(argv):
     parser = argparse.ArgumentParser(prog="blender -b -P blendgen/blender/entry.py --")
-    add_render_arguments(parser)
+    parser.add_argument("recipe", type=Path, help="YAML recipe of one sequence")
+    add_recipe_arguments(parser)
     args = parser.parse_args(argv)
+    report_warnings(lambda line: print(line, file=sys.stderr))
     from blendgen.blender.run import render_sequence
     from blendgen.recipe import load_recipe
 

@@ -17,8 +17,8 @@ With ``render.final.enabled`` each view's beauty layer is rendered once more wit
 into ``final_XXXX.png`` (image only): with motion blur on, the Vector pass is all zeros.
 """
 
-import sys
 import time
+import warnings
 from pathlib import Path
 
 import bpy
@@ -26,12 +26,9 @@ import bpy
 from blendgen import conventions
 from blendgen.atomic import atomic_write
 from blendgen.blender import compat, stamps
+from blendgen.errors import BlendgenWarning
 
 BEAUTY, DATA = "beauty", "data"  # view layer names, also the layer prefixes of the EXR channels
-
-
-def warn(message):
-    print(f"blendgen: warning: {message}", file=sys.stderr)
 
 
 def _use_gpu(scene):
@@ -78,7 +75,7 @@ def configure(scene, recipe):
     cycles.use_denoising = settings["denoise"]
     cycles.device = "CPU"
     if settings["device"] == "gpu" and not _use_gpu(scene):
-        warn("render.device is 'gpu' but no GPU is available; rendering on the CPU")
+        warnings.warn("render.device is 'gpu' but no GPU is available; rendering on the CPU", BlendgenWarning)
     scene.view_settings.view_transform = settings["view_transform"]
     scene.view_settings.look = "None"
     scene.view_settings.exposure = settings["exposure"]
@@ -126,13 +123,13 @@ def render_layers(scene, layers, scale=1, motion_blur=False):
     return bpy.data.images["Render Result"]
 
 
-def render_frames(scene, views, render_dir, log=print, final=False, supersample=1):
-    """Render every frame of every view into render_dir/<view>/: frame_XXXX.{exr,png}, with
-    ``supersample`` > 1 superres_XXXX.exr, with ``final`` the motion-blurred final_XXXX.png."""
+def render_frames(scene, views, render_dir, frames, log=print, final=False, supersample=1, on_frame=None):
+    """Render ``frames`` of every view into render_dir/<view>/: frame_XXXX.{exr,png}, with
+    ``supersample`` > 1 superres_XXXX.exr, with ``final`` the motion-blurred final_XXXX.png;
+    ``on_frame(frame, seconds)`` is called after each frame."""
     folders = {view: Path(render_dir) / view for view in views}
     for folder in folders.values():
         folder.mkdir(parents=True, exist_ok=True)
-    frames = range(scene.frame_start, scene.frame_end + 1)
     layers = [BEAUTY, DATA] if conventions.standard_data_rendered(supersample) else [BEAUTY]
     started = time.monotonic()
     for done, frame in enumerate(frames, start=1):
@@ -153,4 +150,6 @@ def render_frames(scene, views, render_dir, log=print, final=False, supersample=
         per_frame = time.monotonic() - tic
         eta = (time.monotonic() - started) / done * (len(frames) - done)
         log(f"frame {done} of {len(frames)}  {per_frame:.2f} s/frame  ETA {eta:.0f} s")
+        if on_frame is not None:
+            on_frame(frame, per_frame)
     scene.camera = views["left"]

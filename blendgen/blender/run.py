@@ -1,9 +1,10 @@
-"""Build the scene for a validated recipe, write its metadata and the .blend, render every frame."""
+"""Build the scene for a validated recipe, write its metadata and the .blend, render its frames."""
 
 import json
 import math
 import random
 import shutil
+import tempfile
 from pathlib import Path
 
 import bpy
@@ -25,11 +26,13 @@ def _drone_source(spec, render_dir):
     return render_dir / LIBRARY_NAME, spec["model"], LIBRARY_NAME
 
 
-def build_scene(recipe, render_dir):
-    """Reset Blender and assemble the recipe's scene; returns (scene, views, drones)."""
+def build_scene(recipe, render_dir, library_dir=None):
+    """Reset Blender and assemble the recipe's scene; returns (scene, views, drones). The built-in drone
+    models are generated into ``library_dir`` (default: render_dir) / drones.blend and linked from there."""
+    library_dir = Path(library_dir or render_dir)
     bpy.ops.wm.read_factory_settings(use_empty=True)  # an earlier sequence's models would rename the new ones
     if any(not d.get("library") for d in recipe["drones"]):
-        with atomic_write(render_dir / LIBRARY_NAME) as temp:
+        with atomic_write(library_dir / LIBRARY_NAME) as temp:
             drone_models.write_library(temp)
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
@@ -40,7 +43,7 @@ def build_scene(recipe, render_dir):
     rng = random.Random(recipe["seed"])
     drones = []
     for drone_id, spec in enumerate(recipe["drones"], start=1):
-        library, collection, label = _drone_source(spec, render_dir)
+        library, collection, label = _drone_source(spec, library_dir)
         first_index = 1 + sum(len(d.parts) for d in drones)
         drone = add_drone(scene, spec, drone_id, first_index, library, collection, label)
         path = flight.make_path(f"path_{spec['name']}", spec["flight"]["points"], spec["flight"]["smooth"],
@@ -57,26 +60,43 @@ def _write_json(path, data):
         Path(temp).write_text(json.dumps(data, indent=1))
 
 
-def render_sequence(recipe, out_root, log=print):
-    """Render ``recipe`` into ``out_root/renders/<name>/``; returns that folder."""
-    out_root = Path(out_root)
-    render_dir = out_root / "renders" / recipe["name"]
-    created = next((p for p in [*render_dir.parents][::-1] + [render_dir] if not p.exists()), None)
-    render_dir.mkdir(parents=True, exist_ok=True)
-    try:
-        scene, views, drones = build_scene(recipe, render_dir)
-    except Exception:
-        if created is not None:  # leave no half-made output behind
-            shutil.rmtree(created, ignore_errors=True)
-        raise
-    log(f"blendgen: {recipe['name']}: {len(drones)} drones, {len(views)} views, {recipe['frames']} frames "
-        f"at {recipe['resolution'][0]}x{recipe['resolution'][1]}, {recipe['render']['samples']} samples "
-        f"on the {render.device_name(scene)}")
+def _write_setup(scene, recipe, render_dir, views, drones):
+    """The sequence's own files: metadata.json, meshes.npz and scene.blend."""
     _write_json(render_dir / "metadata.json", metadata.collect(scene, recipe, views, drones))
     with atomic_write(render_dir / "meshes.npz") as temp:
         write_npz(temp, metadata.mesh_arrays(drones))
     scene.frame_set(scene.frame_start)
     bpy.ops.wm.save_as_mainfile(filepath=str(render_dir / "scene.blend"), relative_remap=True, copy=True)
-    render.render_frames(scene, views, render_dir, log, final=recipe["render"]["final"]["enabled"],
-                         supersample=recipe["ground_truth"]["supersample"])
+
+
+def render_sequence(recipe, out_root, log=print, frames=None, setup=True, threads=None, on_frame=None):
+    """Render ``recipe`` into ``out_root/renders/<name>/``; returns that folder.
+
+    ``frames`` (first, last) renders a part of the sequence (default: all); ``setup`` writes the
+    sequence's own files (metadata.json, meshes.npz, scene.blend, drones.blend) too: one unit of a
+    sequence does. ``threads`` caps Cycles' CPU threads; ``on_frame(frame, seconds)`` follows progress.
+    """
+    out_root = Path(out_root)
+    render_dir = out_root / "renders" / recipe["name"]
+    created = next((p for p in [*render_dir.parents][::-1] + [render_dir] if not p.exists()), None)
+    render_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="blendgen-library-") as private:
+        try:
+            # a unit without setup links its own copy of the built-in models: drones.blend is the setup unit's
+            scene, views, drones = build_scene(recipe, render_dir, None if setup else private)
+        except Exception:
+            if created is not None:  # leave no half-made output behind
+                shutil.rmtree(created, ignore_errors=True)
+            raise
+        if threads:
+            scene.render.threads_mode, scene.render.threads = "FIXED", threads
+        log(f"blendgen: {recipe['name']}: {len(drones)} drones, {len(views)} views, {recipe['frames']} frames "
+            f"at {recipe['resolution'][0]}x{recipe['resolution'][1]}, {recipe['render']['samples']} samples "
+            f"on the {render.device_name(scene)}")
+        if setup:
+            _write_setup(scene, recipe, render_dir, views, drones)
+        first, last = frames or (1, recipe["frames"])
+        render.render_frames(scene, views, render_dir, range(first, last + 1), log,
+                             final=recipe["render"]["final"]["enabled"],
+                             supersample=recipe["ground_truth"]["supersample"], on_frame=on_frame)
     return render_dir

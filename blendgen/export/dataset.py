@@ -7,7 +7,8 @@ from pathlib import Path
 
 from blendgen.conventions import frame_name
 from blendgen.export.coco import coco_document
-from blendgen.export.files import write_json
+from blendgen.export.files import read_json, write_json
+from blendgen.export.outputs import resolve_outputs
 from blendgen.export.sequence import export_sequence
 from blendgen.export.source import ExportError
 from blendgen.export.yolo import write_yolo
@@ -16,17 +17,28 @@ from blendgen.formats.masks import read_mask16
 
 def export_dataset(root: str | Path, outputs: dict | None = None,
                    log: Callable[[str], None] = print) -> dict[str, list[str]]:
-    """Export each ``root/renders/<seq>/`` (in name order), then ``annotations/coco_instances.json``
-    and ``yolo/`` over the sequences whose outputs ask for them. ``outputs`` overrides flags of
-    every sequence's recipe. Returns the YOLO splits ({"train": [...], "val": [...]})."""
+    """Export each ``root/renders/<seq>/`` (in name order), then the dataset-wide annotations
+    (write_annotations). ``outputs`` overrides flags of every sequence's recipe. Returns the YOLO splits."""
     root = Path(root)
     render_dirs = sorted(p.parent for p in (root / "renders").glob("*/metadata.json"))
     if not render_dirs:
         raise ExportError(f"{root / 'renders'}: no rendered sequences (expected <seq>/metadata.json)")
-    exports = [export_sequence(d, root, outputs, log) for d in render_dirs]
-    names = [e.name for e in exports]
-    if len(set(names)) != len(names):
-        raise ExportError(f"{root}: sequence names must be unique, got {names}")
+    for render_dir in render_dirs:
+        export_sequence(render_dir, root, outputs, log)
+    return write_annotations(root, outputs, log)
+
+
+def write_annotations(root: str | Path, outputs: dict | None = None,
+                      log: Callable[[str], None] = print) -> dict[str, list[str]]:
+    """``annotations/coco_instances.json`` and ``yolo/`` over the exported sequences (those with
+    ``training/objects/<seq>.json``) whose outputs ask for them. Returns the YOLO splits
+    ({"train": [...], "val": [...]})."""
+    root = Path(root)
+    exported = []
+    for metadata in sorted((root / "renders").glob("*/metadata.json")):
+        labels = root / "training" / "objects" / f"{metadata.parent.name}.json"
+        if labels.is_file():
+            exported.append((read_json(labels), resolve_outputs(read_json(metadata), outputs)))
 
     def clean_images(labels):
         clean = root / "training" / "clean" / labels["sequence"]
@@ -35,11 +47,11 @@ def export_dataset(root: str | Path, outputs: dict | None = None,
     def read_mask(sequence, frame):
         return read_mask16(root / "training" / "instance_masks" / sequence / f"{frame_name(frame)}.png")
 
-    coco = [e.labels for e in exports if e.outputs["coco"]]
+    coco = [labels for labels, flags in exported if flags["coco"]]
     if coco:
         write_json(root / "annotations" / "coco_instances.json", coco_document(coco, read_mask))
         log(f"COCO: {len(coco)} sequences -> {root / 'annotations' / 'coco_instances.json'}")
-    yolo = [e.labels for e in exports if e.outputs["yolo"]]
+    yolo = [labels for labels, flags in exported if flags["yolo"]]
     splits = {"train": [], "val": []}
     if yolo:
         splits = write_yolo(root / "yolo", yolo, {labels["sequence"]: clean_images(labels) for labels in yolo})

@@ -16,17 +16,10 @@ import numpy as np
 
 from blendgen.conventions import final_name, linear_to_srgb, srgb_to_linear
 from blendgen.export.files import place_rgb_png
-from blendgen.export.source import ExportError, RenderedSequence
+from blendgen.export.source import RenderedSequence
 from blendgen.formats.masks import read_png_rgb, write_png_rgb
 
 FINAL_STREAM = 0xF1A1  # keeps these random numbers apart from the recipe seed's other uses
-
-
-def final_settings(metadata: dict) -> dict | None:
-    """The recipe's ``render.final`` block when the final pass is enabled, else None (also for
-    metadata written without one)."""
-    final = metadata["recipe"].get("render", {}).get("final")
-    return final if final and final["enabled"] else None
 
 
 def exposure_stops(seed: int, frame: int, jitter: float) -> float:
@@ -58,7 +51,7 @@ def _write_final(src: Path, destinations: list[Path], stops: float, noise: float
 def final_jobs(seq: RenderedSequence, frame: int, training: Callable[[str, int, str], Path]) -> list:
     """The writes of the frame's final-pass images (none when the final pass is off);
     ``training(product, frame, suffix)`` names a file under ``training/``."""
-    final = final_settings(seq.metadata)
+    final = seq.final
     if final is None:
         return []
     seed = seq.metadata["recipe"]["seed"]
@@ -66,10 +59,7 @@ def final_jobs(seq: RenderedSequence, frame: int, training: Callable[[str, int, 
     products = {"left": ["final", "final_left"], "right": ["final_right"]} if seq.stereo else {"left": ["final"]}
     jobs = []
     for number, (view, names) in enumerate(products.items(), start=1):
-        src = seq.directory / view / final_name(frame)
-        if not src.is_file():
-            raise ExportError(f"{src}: missing (render.final is enabled: expected the final-pass render "
-                              f"of frame {frame}, view {view})")
+        src = seq.directory / view / final_name(frame)  # RenderedSequence.load checked it is there
         # final/ and final_left/ get the same image: one noise draw per view
         rng = np.random.default_rng([seed, FINAL_STREAM, frame, number])
         jobs.append(partial(_write_final, src, [training(name, frame, ".png") for name in names], stops,

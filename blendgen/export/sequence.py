@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -41,13 +42,6 @@ from blendgen.formats.sintel_disparity import write_sintel_disparity
 
 
 @dataclass
-class SequenceExport:
-    name: str
-    outputs: dict[str, bool]
-    labels: dict  # the canonical labels document (training/objects/<seq>.json)
-
-
-@dataclass
 class _Frame:
     """What one frame's EXRs give, read once and kept while a neighbouring frame needs it."""
     left: Samples  # the left view's pixel-centre samples
@@ -63,9 +57,37 @@ class _Layout:
     def __init__(self, root: Path, sequence: str):
         self.root, self.sequence = root, sequence
         self.spring = SpringLayout(root, sequence)
+        self.labels = root / "training" / "objects" / f"{sequence}.json"
+        self.corridor = root / "training" / "corridor" / f"{sequence}.csv"
+        self.mot = root / "mot" / sequence
+        self.visdrone = root / "visdrone" / f"{sequence}.txt"
+        self.localisation = root / "localisation" / f"{sequence}.csv"
 
     def training(self, product: str, frame: int, suffix: str) -> Path:
         return self.root / "training" / product / self.sequence / f"{frame_name(frame)}{suffix}"
+
+    def existing(self) -> list[Path]:
+        """Every file and folder of this sequence's export that exists (COCO and YOLO span the dataset)."""
+        folders = [p for p in (self.root / "training").glob(f"*/{self.sequence}") if p.is_dir()]
+        files = [self.labels, self.corridor, self.mot, self.visdrone, self.localisation, self.spring.folder]
+        return sorted(folders) + [p for p in files if p.exists()]
+
+
+def sequence_files(root: str | Path, sequence: str) -> list[Path]:
+    """Every file of one sequence's export under the dataset ``root``, sorted."""
+    found = []
+    for path in _Layout(Path(root), sequence).existing():
+        found += sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
+    return found
+
+
+def remove_sequence_export(root: str | Path, sequence: str) -> None:
+    """Delete what an earlier export of ``sequence`` wrote (so no stale frame outlives a shorter one)."""
+    for path in _Layout(Path(root), sequence).existing():
+        if path.is_dir():
+            shutil.rmtree(path)
+        else:
+            path.unlink()
 
 
 def _read_frame(seq: RenderedSequence, index: int, flags: dict) -> _Frame:
@@ -190,16 +212,18 @@ def _frame_jobs(out, seq, flags, index, current: _Frame, previous: _Frame | None
 
 
 def export_sequence(render_dir: str | Path, root: str | Path, outputs: dict | None = None,
-                    log: Callable[[str], None] = print) -> SequenceExport:
+                    log: Callable[[str], None] = print) -> None:
     """Export ``render_dir`` (a ``renders/<seq>/``) into the dataset at ``root``.
 
-    ``outputs`` overrides some of the recipe's ``outputs`` flags (see blendgen.export.outputs). Writes the
-    per-frame ``training/`` products, the canonical labels and the per-sequence annotation files
-    (MOT, VisDrone, localisation); COCO and YOLO span all sequences (see export_dataset).
+    ``outputs`` overrides some of the recipe's ``outputs`` flags (see blendgen.export.outputs). Removes
+    what an earlier export of the sequence wrote, then writes the per-frame ``training/`` products, the
+    canonical labels and the per-sequence annotation files (MOT, VisDrone, localisation); COCO and YOLO
+    span all sequences (see blendgen.export.dataset.write_annotations).
     """
     seq = RenderedSequence.load(render_dir)
     flags = resolve_outputs(seq.metadata, outputs)
     out = _Layout(Path(root), seq.name)
+    remove_sequence_export(root, seq.name)
     meshes = load_meshes(seq.directory / "meshes.npz")
     width, height = seq.size
     records: list[dict] = []
@@ -226,15 +250,14 @@ def export_sequence(render_dir: str | Path, root: str | Path, outputs: dict | No
     if seq.supersample > 1:
         link_spring_tree(seq, out.spring, out.training)
     labels = labels_document(seq.name, width, height, seq.metadata["fps"], seq.frame_count, records)
-    write_text(out.root / "training" / "objects" / f"{seq.name}.json", labels_json(labels))
+    write_text(out.labels, labels_json(labels))
     clean = [out.training("clean", frame, ".png") for frame in range(1, seq.frame_count + 1)]
     if flags["mot"]:
-        write_mot(out.root / "mot" / seq.name, labels, clean)
+        write_mot(out.mot, labels, clean)
     if flags["visdrone"]:
-        write_text(out.root / "visdrone" / f"{seq.name}.txt", visdrone_text(labels))
+        write_text(out.visdrone, visdrone_text(labels))
     if flags["localisation"]:
-        write_text(out.root / "localisation" / f"{seq.name}.csv", localisation_csv(labels))
+        write_text(out.localisation, localisation_csv(labels))
     if seq.metadata.get("scene") == "corridor":
-        write_text(out.root / "training" / "corridor" / f"{seq.name}.csv", corridor_csv(seq.metadata))
+        write_text(out.corridor, corridor_csv(seq.metadata))
     log(f"exported {seq.name}: {seq.frame_count} frames -> {out.root}")
-    return SequenceExport(seq.name, flags, labels)

@@ -2,19 +2,42 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-from blendgen.conventions import PART_BODY, PART_NONE, PART_PROPELLER, frame_name, superres_name
+from blendgen.conventions import PART_BODY, PART_NONE, PART_PROPELLER, final_name, frame_name, superres_name
 from blendgen.errors import UserError
 from blendgen.export.files import read_json
+from blendgen.recipe.schema import NAME
 
 
 class ExportError(UserError):
     """A render folder that cannot be exported (missing or inconsistent files)."""
+
+
+def render_views(recipe: dict) -> list[str]:
+    """The views a recipe renders: left, and right for a stereo camera."""
+    return ["left", "right"] if recipe["camera"]["baseline"] is not None else ["left"]
+
+
+def setup_files(recipe: dict) -> list[str]:
+    """A sequence's own files in ``renders/<seq>/``, written once (by the unit that renders frame 1)."""
+    library = ["drones.blend"] if any(not d.get("library") for d in recipe["drones"]) else []
+    return ["metadata.json", "meshes.npz", "scene.blend", *library]
+
+
+def frame_files(recipe: dict, frame: int) -> list[str]:
+    """The render files of one frame of a (resolved) recipe, relative to ``renders/<seq>/``."""
+    names = [f"{frame_name(frame)}.exr", f"{frame_name(frame)}.png"]
+    if recipe["ground_truth"]["supersample"] > 1:
+        names.append(superres_name(frame))
+    if recipe["render"]["final"]["enabled"]:
+        names.append(final_name(frame))
+    return [f"{view}/{name}" for view in render_views(recipe) for name in names]
 
 
 @dataclass
@@ -29,18 +52,18 @@ class RenderedSequence:
         numbers = [f["frame"] for f in metadata["frames"]]
         if numbers != list(range(1, len(numbers) + 1)):
             raise ExportError(f"{directory}: frames must be numbered 1..N in order, got {numbers[:5]}...")
+        if metadata.get("sequence") != directory.name or not re.fullmatch(NAME, directory.name):
+            raise ExportError(f"{directory / 'metadata.json'}: sequence: expected {directory.name!r} (the "
+                              f"folder's name, matching {NAME}), got {metadata.get('sequence')!r}")
         if "objects" not in metadata:
             raise ExportError(f"{directory / 'metadata.json'}: no 'objects' list (rendered by an older "
                               "blendgen, whose passes are not point-sampled): render it again")
         sequence = cls(directory, metadata)
         for frame in numbers:  # check everything before writing anything
-            for view in metadata["views"]:
-                paths = [sequence.exr(view, frame), sequence.png(view, frame)]
-                if sequence.supersample > 1:
-                    paths.append(sequence.superres(view, frame))
-                for path in paths:
-                    if not path.is_file():
-                        raise ExportError(f"{path}: missing (expected a render of frame {frame}, view {view})")
+            for name in frame_files(metadata["recipe"], frame):
+                if not (directory / name).is_file():
+                    raise ExportError(f"{directory / name}: missing (expected a render of frame {frame}, "
+                                      f"view {name.split('/')[0]})")
         return sequence
 
     @property
@@ -70,6 +93,12 @@ class RenderedSequence:
     @property
     def supersample(self) -> int:
         return int(self.metadata["supersample"])
+
+    @property
+    def final(self) -> dict | None:
+        """The recipe's ``render.final`` block when the final pass is enabled, else None."""
+        final = self.metadata["recipe"]["render"]["final"]
+        return final if final["enabled"] else None
 
     def drone_names(self) -> dict[int, str]:
         return {d["id"]: d["name"] for d in self.metadata["drones"]}

@@ -1,0 +1,238 @@
+"""Run validated recipes into a dataset root: plan the units, skip the finished ones (the manifest), run
+the rest on a pool, export each sequence as soon as its renders are done, then write the dataset-wide
+annotations; stop cleanly on SIGINT/SIGTERM."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import json
+import shutil
+import signal
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from blendgen import __version__
+from blendgen.atomic import remove_temporaries
+from blendgen.errors import UserError
+from blendgen.export.dataset import write_annotations
+from blendgen.export.sequence import remove_sequence_export, sequence_files
+from blendgen.orchestrate.manifest import ANNOTATIONS, Manifest, file_sizes, recipe_hash
+from blendgen.orchestrate.pools import LocalPool, RayPool, gpu_count
+from blendgen.orchestrate.progress import Progress, RunLog
+from blendgen.orchestrate.units import Unit, render_outputs, render_units
+
+INTERRUPTED = {signal.SIGINT: 130, signal.SIGTERM: 143}  # the shell's exit status for each
+
+
+@dataclass
+class Options:
+    workers: int | None = None  # local render processes; default: one per GPU (GPU recipes), else 1
+    cluster: str | None = None  # None: local; "ray", "auto", "ray://host:port" or a Ray address
+    chunk: int | None = None  # frames per render unit; default: whole sequences
+    retries: int = 2  # extra attempts for a unit that crashes
+    overwrite: bool = False  # re-render sequences made from another recipe (or blendgen/Blender version)
+    export: bool = True
+    verbose: bool = False  # Blender's output on stderr instead of the unit logs
+    cpus_per_unit: int = 1  # Ray: CPUs each unit asks for (and Cycles' threads)
+
+
+def blender_version() -> str:
+    """The bpy wheel's version (read without importing bpy: this process never starts Blender)."""
+    try:
+        return importlib.metadata.version("bpy")
+    except importlib.metadata.PackageNotFoundError:
+        raise UserError("the bpy wheel is not installed (pip install bpy)") from None
+
+
+class Run:
+    def __init__(self, recipes: list[dict], root, options: Options, progress_stream=None):
+        self.recipes = {r["name"]: r for r in recipes}
+        self.root, self.options = Path(root), options
+        self.versions = {"blendgen": __version__, "blender": blender_version()}
+        self.manifest = Manifest.load(self.root)
+        self.log = RunLog(self.root)
+        self.progress_stream = progress_stream
+        self.stop_status = 0
+        self.failed: list[str] = []
+
+    def made(self, sequence: str) -> dict:
+        return {"recipe": recipe_hash(self.recipes[sequence]), **self.versions}
+
+    def check_origins(self) -> None:
+        """Refuse (or with --overwrite clear) sequences already made from something else, before any work."""
+        for name in self.recipes:
+            folder = self.root / "renders" / name
+            earlier = self.manifest.sequence_origin(name)
+            metadata = folder / "metadata.json"
+            if earlier is None and metadata.is_file():  # rendered without a manifest line
+                earlier = {**self.made(name), "recipe": recipe_hash(json.loads(metadata.read_text())["recipe"])}
+            if earlier is None or earlier == self.made(name):
+                continue
+            if not self.options.overwrite:
+                what = "a different recipe" if earlier["recipe"] != self.made(name)["recipe"] else \
+                    f"blendgen {earlier['blendgen']} with Blender {earlier['blender']}"
+                raise UserError(f"{folder}: already rendered from {what}; use --overwrite to render it again")
+            shutil.rmtree(folder, ignore_errors=True)
+            remove_sequence_export(self.root, name)
+            self.manifest.record({"kind": "reset", "sequence": name})
+
+    def plan(self) -> list[Unit]:
+        units = []
+        for name, recipe in self.recipes.items():
+            made = self.made(name)
+            todo = [u for u in render_units(recipe, self.options.chunk) if not self.manifest.done(u.key, made)]
+            export = Unit("export", name)
+            units += todo
+            if self.options.export and (todo or not self.manifest.done(export.key, made)):
+                units.append(export)
+        return units
+
+    def spec(self, unit: Unit, threads: int | None) -> dict:
+        log = None if self.options.verbose else str(self.root / "logs" / f"{unit.stem}.log")
+        if unit.kind == "export":
+            return {"kind": "export", "root": str(self.root), "sequence": unit.sequence, "log": log}
+        return {"kind": "render", "root": str(self.root), "recipe": self.recipes[unit.sequence],
+                "frames": [unit.first, unit.last], "threads": threads, "blender": self.versions["blender"], "log": log}
+
+    def outputs(self, unit: Unit) -> list[Path]:
+        if unit.kind == "export":
+            return sequence_files(self.root, unit.sequence)
+        return render_outputs(self.root, self.recipes[unit.sequence], unit)
+
+    def cleanup(self, unit: Unit) -> None:
+        """Remove what a killed or crashed unit left half-written."""
+        remove_temporaries(self.root / "renders" / unit.sequence)
+        if unit.kind == "export":
+            remove_sequence_export(self.root, unit.sequence)
+
+    def pool(self):
+        gpu = any(r["render"]["device"] == "gpu" for r in self.recipes.values())
+        if self.options.cluster:
+            return RayPool(self.options.cluster, self.options.cpus_per_unit, gpu)
+        gpus = gpu_count() if gpu else 0
+        return LocalPool(self.options.workers or max(gpus, 1), gpus)
+
+    def _interrupt(self, signum, frame):
+        self.stop_status = INTERRUPTED[signum]
+
+    def execute(self) -> int:
+        self.check_origins()
+        units = self.plan()
+        renders = [u for u in units if u.kind == "render"]
+        self.waiting = {name: {u for u in renders if u.sequence == name} for name in self.recipes}
+        self.pending = [u for u in units if u.kind == "render" or not self.waiting[u.sequence]]
+        self.blocked = [u for u in units if u not in self.pending]  # exports whose renders are still to come
+        self.attempts, self.started, self.devices, self.running = {}, {}, {}, set()
+        self.progress = Progress(sum(u.frames for u in renders), len(units), self.progress_stream)
+        if not units:
+            self.progress.message(f"blendgen: {self.root}: every unit is done already")
+        previous = {s: signal.signal(s, self._interrupt) for s in INTERRUPTED}
+        pool = None
+        try:
+            pool = self.pool()
+            while (self.pending or self.running) and not self.stop_status:
+                self.start_ready(pool)
+                item = pool.next_event(timeout=0.2)
+                if item is not None:
+                    self.handle(*item)
+        finally:
+            if pool is not None and (self.stop_status or self.running):
+                pool.stop()
+            for unit in self.running:
+                self.cleanup(unit)
+                self.log.write(unit, "killed")
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+            if self.stop_status:
+                self.progress.message("blendgen: interrupted; the same command resumes the run")
+            self.progress.close()
+        if self.stop_status:
+            return self.stop_status
+        if self.options.export:
+            self.annotate()
+        return 1 if self.failed else 0
+
+    def start_ready(self, pool) -> None:
+        for unit in list(self.pending):
+            if pool.can_start(unit):
+                self.pending.remove(unit)
+                self.attempts[unit] = self.attempts.get(unit, 0) + 1
+                self.cleanup(unit)
+                self.started[unit] = time.monotonic()
+                self.running.add(unit)
+                pool.start(unit, self.spec(unit, pool.threads))
+
+    def handle(self, unit: Unit, event: dict) -> None:
+        kind, progress = event["event"], self.progress
+        if kind == "start":
+            self.log.write(unit, "start", host=event["host"], pid=event["pid"], attempt=self.attempts[unit])
+        elif kind == "frame":
+            progress.frame(unit, event["frame"], event["seconds"])
+        elif kind == "done":
+            self.devices[unit] = event["device"]
+            self.log.write(unit, "done", device=event["device"])
+        elif kind == "warning":
+            progress.message(f"{event['message']} ({unit.name})")
+        elif kind == "error":
+            progress.message(f"blendgen: error: {unit.name}: {event['message']}")
+            self.log.write(unit, "error", message=event["message"])
+        elif kind == "exit":
+            self.running.discard(unit)
+            outcome = self.finish(unit, event, round(time.monotonic() - self.started[unit], 3))
+            if outcome == "retry":
+                self.pending.insert(0, unit)
+            elif outcome == "done" and unit.kind == "render":
+                self.waiting[unit.sequence].discard(unit)
+                if not self.waiting[unit.sequence]:
+                    for export in [u for u in self.blocked if u.sequence == unit.sequence]:
+                        self.blocked.remove(export)
+                        self.pending.insert(0, export)  # exports overlap the other sequences' renders
+
+    def annotate(self) -> None:
+        """The dataset-wide COCO and YOLO files, unless those on disk cover the exported sequences already."""
+        covers = {"covers": self.manifest.exported()}
+        if self.manifest.done(ANNOTATIONS, covers):
+            return
+        write_annotations(self.root, log=lambda message: None)
+        files = [p for p in [self.root / "annotations" / "coco_instances.json", *(self.root / "yolo").rglob("*")]
+                 if p.is_file()]
+        self.manifest.record({"kind": ANNOTATIONS[0], "sequence": ANNOTATIONS[1], **covers,
+                              "files": file_sizes(self.root, files)})
+
+    def finish(self, unit: Unit, event: dict, seconds: float) -> str:
+        """Record a unit that exited: "done", "retry" or "failed"."""
+        attempt, progress = self.attempts[unit], self.progress
+        status, log_path = event["status"], self.root / "logs" / f"{unit.stem}.log"
+        if status == 0:
+            expected = self.outputs(unit)
+            missing = [p for p in expected if not p.is_file()]
+            if expected and not missing:
+                self.manifest.record({"kind": unit.kind, "sequence": unit.sequence,
+                                      **({"frames": [unit.first, unit.last]} if unit.kind == "render" else {}),
+                                      **self.made(unit.sequence), "files": file_sizes(self.root, expected)})
+                self.log.write(unit, "end", seconds=seconds, attempt=attempt)
+                progress.message(f"{unit.name}: done in {seconds:.1f} s on the {self.devices.get(unit)}")
+                progress.unit_finished(unit, True)
+                return "done"
+            progress.message(f"blendgen: error: {unit.name} finished, but its files are not visible from this "
+                             f"machine (e.g. {missing[0] if missing else 'none at all'}): the output root must be "
+                             "on a file system that every node shares")
+        retry = status not in (0, 2) and attempt <= self.options.retries  # 2: bad input, the same next time
+        self.log.write(unit, "retry" if retry else "fail", status=status, seconds=seconds, attempt=attempt,
+                       log=str(log_path), **({"error": event["error"]} if "error" in event else {}))
+        self.cleanup(unit)
+        if retry:
+            progress.message(f"blendgen: {unit.name} exited with status {status}; attempt {attempt + 1} "
+                             f"(log: {log_path})")
+            return "retry"
+        progress.message(f"blendgen: {unit.name} failed (exit status {status}); log: {log_path}")
+        progress.unit_finished(unit, False)
+        self.failed.append(unit.name)
+        return "failed"
+
+
+def run(recipes: list[dict], root, options: Options | None = None, progress_stream=None) -> int:
+    """Render (and export) ``recipes`` into ``root``; returns the exit status: 0, 1 (a unit failed),
+    130/143 (interrupted). Bad input raises UserError before anything runs."""
+    return Run(recipes, root, options or Options(), progress_stream).execute()

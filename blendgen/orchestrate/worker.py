@@ -1,0 +1,110 @@
+"""One unit of work in a process of its own: ``python -m blendgen.orchestrate.worker`` reads the unit's
+spec (JSON) on stdin, runs it, and reports on stdout, one JSON event per line:
+
+    {"event": "start", "host": ..., "pid": ...}
+    {"event": "frame", "frame": 3, "seconds": 1.9}        (render units, after each frame)
+    {"event": "warning", "message": "blendgen: warning: ..."}
+    {"event": "done", "device": "CPU"}                   (exit status 0)
+    {"event": "error", "message": "..."}                 (bad input: exit status 2, not worth a retry)
+
+Everything else the process prints, Blender's chatter included, goes to the unit's log file (or to
+stderr with ``verbose``). A crash (exit status 1, or a signal) leaves its traceback in that log.
+The parent starts it with ``start``: in a session of its own, so that a Ctrl-C on the terminal reaches
+the parent only, and bound to die with it (Linux ``PR_SET_PDEATHSIG``), so that killing the parent,
+even with SIGKILL, never leaves a Blender rendering on.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import traceback
+
+PR_SET_PDEATHSIG = 1
+
+
+def start(spec: dict, env: dict | None = None) -> subprocess.Popen:
+    """Start a worker for ``spec``; read its events with ``events``."""
+    parent = os.getpid()
+
+    def die_with_parent():
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        if os.getppid() != parent:  # the parent died before prctl took effect
+            os._exit(1)
+
+    process = subprocess.Popen([sys.executable, "-m", "blendgen.orchestrate.worker"], stdin=subprocess.PIPE,
+                               stdout=subprocess.PIPE, env=env, start_new_session=True,
+                               preexec_fn=die_with_parent, text=True)
+    process.stdin.write(json.dumps(spec))
+    process.stdin.close()
+    return process
+
+
+def events(process: subprocess.Popen):
+    """The worker's events as dicts, until it exits (a line cut short by its death is dropped)."""
+    for line in process.stdout:
+        try:
+            yield json.loads(line)
+        except json.JSONDecodeError:
+            continue
+
+
+def _run(spec: dict, emit) -> str:
+    """Run the unit; returns the device it ran on."""
+    if spec["kind"] == "export":
+        from blendgen.export.sequence import export_sequence
+
+        root = spec["root"]
+        export_sequence(os.path.join(root, "renders", spec["sequence"]), root)
+        return "CPU"
+    import bpy
+
+    from blendgen.blender.render import device_name
+    from blendgen.blender.run import render_sequence
+    from blendgen.errors import UserError
+
+    here = ".".join(map(str, bpy.app.version))
+    if here != spec["blender"]:
+        raise UserError(f"{socket.gethostname()}: Blender {here} here, {spec['blender']} where the batch "
+                        "started: every node needs the same bpy")
+    first, last = spec["frames"]
+    render_sequence(spec["recipe"], spec["root"], frames=(first, last), setup=first == 1, threads=spec["threads"],
+                    on_frame=lambda frame, seconds: emit("frame", frame=frame, seconds=round(seconds, 3)))
+    return device_name(bpy.context.scene)
+
+
+def main() -> int:
+    spec = json.loads(sys.stdin.read())
+    report = os.fdopen(os.dup(1), "w", buffering=1)
+    chatter = os.open(spec["log"], os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644) if spec.get("log") else 2
+    os.dup2(chatter, 1)  # print(), Blender's C-level output and tracebacks go to the log (or stderr)
+    os.dup2(chatter, 2)
+    sys.stdout.reconfigure(line_buffering=True)  # a killed worker's log is complete up to its last line
+
+    def emit(event, **data):
+        report.write(json.dumps({"event": event, **data}) + "\n")
+
+    emit("start", host=socket.gethostname(), pid=os.getpid())
+    from blendgen.errors import UserError, report_warnings
+
+    report_warnings(lambda line: emit("warning", message=line))
+
+    try:
+        device = _run(spec, emit)
+    except UserError as error:
+        emit("error", message=str(error))
+        return 2
+    except Exception:
+        traceback.print_exc()
+        return 1
+    emit("done", device=device)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,213 @@
+"""Datasets at scale: parallel workers, a real two-node Ray cluster, resume after SIGKILL, Ctrl-C during a
+Cycles render, a worker killed mid-unit, changed recipes, the progress view and the run log."""
+
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import yaml
+
+from conftest import blendgen, compared_files, tiny_recipe, write_recipe
+
+pytestmark = pytest.mark.render
+
+BATCH = {
+    "name": "mix", "fps": 10, "frames": 3, "resolution": [48, 36], "render": {"samples": 1},
+    "scene": {"kind": "empty", "objects": [{"shape": "plane", "size": [8, 6, 0], "position": [0, 5, 1.5],
+                                            "rotation": [90, 0, 0]}]},
+    "camera": {"fov": 60, "baseline": 0.1, "position": [0, 0, 1.5], "look_at": [0, 5, 1.5]},
+    "drones": [{"name": "a", "model": {"choice": ["micro_quad", "large_quad"]}, "rpm": {"range": [4000, 9000]},
+                "flight": {"points": [[{"range": [-0.6, 0.0]}, 2, 1.5], [{"range": [0.1, 0.6]}, 2.2, 1.6]]}}],
+}
+
+
+@pytest.fixture(scope="module")
+def batch_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("batch") / "mix.yaml"
+    path.write_text(yaml.safe_dump(BATCH, sort_keys=False))
+    return path
+
+
+def command(batch_file, out, *extra, count=3):
+    return [sys.executable, "-m", "blendgen", "batch", str(batch_file), "--count", str(count), "--seed", "4",
+            "-o", str(out), *map(str, extra)]
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(batch_file, tmp_path_factory):
+    out = tmp_path_factory.mktemp("one") / "out"
+    result = subprocess.run(command(batch_file, out, "--workers", 1), capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    return out, result
+
+
+def events(out):
+    return [json.loads(line) for line in (out / "logs" / "run.jsonl").read_text().splitlines()]
+
+
+def workers_running():
+    listing = subprocess.run(["pgrep", "-f", "blendgen.orchestrate.worker"], capture_output=True, text=True)
+    return listing.stdout.split()
+
+
+def test_one_progress_view_a_run_log_and_blender_kept_quiet(uninterrupted):
+    out, result = uninterrupted
+    lines = result.stderr.splitlines()
+    assert any(" frames  render mix_000 1-3: frame 1  " in line and " ETA 0:00:" in line for line in lines)
+    assert not any(line.startswith(("Fra:", "Info:", "Saved")) for line in result.stdout.splitlines() + lines)
+    assert "Info: Saved copy as" in (out / "logs" / "render_mix_000_0001-0003.log").read_text()  # Blender, here
+    log = events(out)
+    for unit in ("render mix_000 1-3", "render mix_001 1-3", "render mix_002 1-3", "export mix_002"):
+        start, = [e for e in log if e["unit"] == unit and e["event"] == "start"]
+        end, = [e for e in log if e["unit"] == unit and e["event"] == "end"]
+        done, = [e for e in log if e["unit"] == unit and e["event"] == "done"]
+        assert start["host"] and start["pid"] > 0 and done["device"] == "CPU" and end["seconds"] > 0
+    order = [(e["unit"], e["event"]) for e in log]
+    # a sequence's export starts as soon as its render is done, before the next renders finish
+    assert order.index(("export mix_000", "start")) < order.index(("render mix_002 1-3", "end"))
+
+
+def test_a_finished_run_skips_everything(uninterrupted, batch_file):
+    out, _ = uninterrupted
+    before = len(events(out))
+    tic = time.monotonic()
+    result = subprocess.run(command(batch_file, out), capture_output=True, text=True)
+    assert result.returncode == 0 and "every unit is done already" in result.stderr
+    assert len(events(out)) == before and time.monotonic() - tic < 20
+
+
+def test_two_workers_and_a_two_node_ray_cluster_give_the_same_bytes(uninterrupted, batch_file, tmp_path):
+    from ray.cluster_utils import Cluster
+
+    reference = compared_files(uninterrupted[0])
+    assert any(name.endswith(".flo") for name in reference) and any(name.endswith(".png") for name in reference)
+    result = subprocess.run(command(batch_file, tmp_path / "two", "--workers", 2), capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert compared_files(tmp_path / "two") == reference
+    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1})
+    try:
+        cluster.add_node(num_cpus=1)
+        cluster.wait_for_nodes()
+        result = subprocess.run(command(batch_file, tmp_path / "ray", "--cluster", cluster.address),
+                                capture_output=True, text=True)
+    finally:
+        cluster.shutdown()
+    assert result.returncode == 0, result.stderr
+    assert compared_files(tmp_path / "ray") == reference
+
+
+def test_sigkill_at_random_points_then_resume_gives_the_uninterrupted_dataset(uninterrupted, batch_file, tmp_path):
+    out = tmp_path / "killed"
+    rng = random.Random(8)
+    for _ in range(3):
+        process = subprocess.Popen(command(batch_file, out, "--chunk", 1), stdout=subprocess.DEVNULL,
+                                   stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(1.0, 5.0))
+        process.kill()  # SIGKILL: no handler runs
+        process.wait()
+        time.sleep(0.5)
+        assert not workers_running()  # the workers die with the orchestrator
+    result = subprocess.run(command(batch_file, out, "--chunk", 1), capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert compared_files(out) == compared_files(uninterrupted[0])
+
+
+def wait_for(predicate, timeout=120):
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+
+
+def test_ctrl_c_during_a_cycles_render_stops_within_seconds_and_the_next_run_resumes(tmp_path):
+    recipe = write_recipe(tmp_path, tiny_recipe(  # ~3 s a frame: many samples of a sunlit field
+        name="slow", frames=2, resolution=[240, 180], render={"samples": 2000}, scene={"kind": "field"},
+        camera={"fov": 60, "baseline": None, "position": [0, -2.5, 1.5], "look_at": [0, 0, 1.5]}))
+    out = tmp_path / "out"
+    run = [sys.executable, "-m", "blendgen", "render", str(recipe), "-o", str(out), "--chunk", "1"]
+    process = subprocess.Popen(run, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    log = out / "logs" / "render_slow_0002-0002.log"
+    wait_for(lambda: log.is_file() and "blendgen: slow: " in log.read_text())  # built: frame 2 renders now
+    time.sleep(0.5)
+    tic = time.monotonic()
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=30)
+    assert process.returncode == 130 and time.monotonic() - tic < 5
+    assert "interrupted" in stderr and not workers_running()
+    assert not [p for p in out.rglob("*") if ".tmp-" in p.name or p.name.endswith(".blend@")]
+    assert (out / "renders" / "slow" / "left" / "frame_0001.png").is_file()
+    assert not (out / "renders" / "slow" / "left" / "frame_0002.png").exists()
+    assert subprocess.run(run, capture_output=True).returncode == 0  # the same command resumes
+    starts = [e["unit"] for e in events(out) if e["event"] == "start"]
+    assert starts.count("render slow 1-1") == 1 and starts.count("render slow 2-2") == 2
+    assert (out / "training" / "flow" / "slow" / "frame_0001.flo").is_file()
+
+
+def test_a_worker_killed_mid_unit_is_retried_and_the_batch_completes(uninterrupted, batch_file, tmp_path):
+    out = tmp_path / "retried"
+    process = subprocess.Popen(command(batch_file, out, "--workers", 1, count=2), stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    wait_for(lambda: (out / "logs" / "run.jsonl").is_file() and any(e["event"] == "start" for e in events(out)))
+    victim = next(e for e in events(out) if e["event"] == "start")
+    os.kill(victim["pid"], signal.SIGKILL)
+    assert process.wait(timeout=120) == 0
+    log = events(out)
+    assert [e["attempt"] for e in log if e["unit"] == victim["unit"] and e["event"] == "start"] == [1, 2]
+    retry, = [e for e in log if e["unit"] == victim["unit"] and e["event"] == "retry"]
+    assert retry["status"] == -signal.SIGKILL and retry["log"].endswith(".log")
+    reference = {k: v for k, v in compared_files(uninterrupted[0]).items() if "mix_002" not in k}
+    assert {k: v for k, v in compared_files(out).items() if k.startswith(("renders", "training"))} == \
+        {k: v for k, v in reference.items() if k.startswith(("renders", "training"))}
+
+
+def test_a_changed_recipe_is_refused_in_one_line_and_overwrite_renders_it_without_stale_files(tmp_path):
+    out = tmp_path / "out"
+    three = tiny_recipe(frames=3, resolution=[32, 24], render={"samples": 1})
+    blendgen("render", write_recipe(tmp_path, three), "-o", out)
+    two = write_recipe(tmp_path, {**three, "frames": 2})
+    result = blendgen("render", two, "-o", out, check=False)
+    assert result.returncode == 2
+    (line,) = result.stderr.strip().splitlines()
+    assert line == f"blendgen: error: {out / 'renders' / 'tiny'}: already rendered from a different recipe; " \
+                   "use --overwrite to render it again"
+    blendgen("render", two, "-o", out, "--overwrite")
+    assert json.loads((out / "renders" / "tiny" / "metadata.json").read_text())["frame_count"] == 2
+    assert not list(out.rglob("frame_0003.*")) and not list(out.rglob("*_frame_0003.*"))
+    assert (out / "training" / "flow" / "tiny" / "frame_0001.flo").is_file()
+
+
+def test_a_unit_that_fails_on_bad_input_is_reported_not_retried_and_the_others_go_on(tmp_path):
+    from targets import write_target_library
+
+    library = write_target_library(tmp_path / "lib.blend")
+    good = write_recipe(tmp_path, tiny_recipe(name="good", frames=2, resolution=[32, 24], render={"samples": 1}))
+    bad_drones = [{"name": "x", "library": str(library), "collection": "nothere",
+                   "flight": {"points": [[0, 0, 1.5], [0.1, 0, 1.5]]}}]
+    bad = write_recipe(tmp_path, tiny_recipe(name="bad", frames=2, resolution=[32, 24], drones=bad_drones))
+    result = blendgen("render", bad, good, "-o", tmp_path / "out", check=False)
+    assert result.returncode == 1
+    assert "blendgen: error: render bad 1-2: " in result.stderr and "no collection 'nothere'" in result.stderr
+    assert "render bad 1-2 failed" in result.stderr
+    assert (tmp_path / "out" / "training" / "clean" / "good" / "frame_0002.png").is_file()
+    assert [e["attempt"] for e in events(tmp_path / "out") if e["unit"] == "render bad 1-2"
+            and e["event"] == "start"] == [1]
+
+
+def test_verbose_shows_blenders_output(tmp_path):
+    recipe = write_recipe(tmp_path, tiny_recipe(frames=2, resolution=[32, 24], render={"samples": 1}))
+    result = blendgen("render", recipe, "-o", tmp_path / "out", "--verbose", "--no-export")
+    assert "Info: Saved copy as" in result.stderr
+    assert not (tmp_path / "out" / "logs" / "render_tiny_0001-0002.log").exists()
+
+
+def test_run_options_are_checked_in_one_line(tmp_path):
+    recipe = write_recipe(tmp_path, tiny_recipe())
+    for bad in (["--workers", "0"], ["--chunk", "x"]):
+        result = blendgen("render", recipe, "-o", tmp_path / "out", *bad, check=False)
+        assert result.returncode == 2 and "expected an integer >= 1" in result.stderr
+    assert not (tmp_path / "out").exists()
