@@ -1,16 +1,61 @@
-"""Atomic file output: write to a hidden temporary file beside the target, then rename onto it."""
+"""Safe file output: atomic writes (a hidden temporary file beside the target, renamed onto it), and
+the one folder a process may write under.
+
+A command confines its process to its output root (``confine``); every write, folder and deletion is
+then checked to resolve inside it, symbolic links included (``check_inside``), so no name from a
+recipe, a metadata file or a link planted in the output tree can make blendgen write elsewhere.
+"""
 
 from __future__ import annotations
 
 import os
 import re
 import secrets
+import shutil
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from blendgen.errors import UserError
+
 # ours (below), and Blender's own while it saves a .blend file
 _TEMPORARY = re.compile(r"\..*\.tmp-[0-9a-f]{8}(\..*)?|.*\.blend@")
+_ROOT: list[str] = []  # the folder this process may write under (none: unconfined)
+
+
+class OutsideRoot(UserError):
+    """A path that resolves outside the output root."""
+
+
+class WriteFailed(UserError):
+    """A file that could not be written whole (a full disk, a quota, a read-only file system)."""
+
+
+@contextmanager
+def confine(root: str | os.PathLike) -> Iterator[None]:
+    """Let this process write only under ``root`` (resolved now) while the block runs."""
+    _ROOT.append(os.path.realpath(root))
+    try:
+        yield
+    finally:
+        _ROOT.pop()
+
+
+def check_inside(path: str | os.PathLike) -> None:
+    """Raise OutsideRoot unless ``path`` (resolving every symbolic link on the way) lies under the root."""
+    if not _ROOT:
+        return
+    real, root = os.path.realpath(path), _ROOT[-1]
+    if real != root and not real.startswith(root.rstrip(os.sep) + os.sep):
+        shown = f"{path} (that is {real})" if real != os.path.abspath(path) else str(path)
+        raise OutsideRoot(f"{shown}: outside the output root {root}: refusing to write there")
+
+
+def make_folder(path: str | os.PathLike) -> Path:
+    """``mkdir -p`` of a folder under the root."""
+    check_inside(path)
+    Path(path).mkdir(parents=True, exist_ok=True)
+    return Path(path)
 
 
 @contextmanager
@@ -22,7 +67,8 @@ def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
     it is removed and ``path`` is left as it was. Parent directories are created.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    check_inside(path)
+    make_folder(path.parent)
     tmp = path.with_name(f".{path.stem}.tmp-{secrets.token_hex(4)}{path.suffix}")
     try:
         yield tmp
@@ -32,8 +78,30 @@ def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
         raise
 
 
+@contextmanager
+def temporary(path: str | os.PathLike) -> Iterator[Path]:
+    """A temporary file's path next to ``path`` (named like atomic_write's), deleted after the block."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.tmp-{secrets.token_hex(4)}{path.suffix}")
+    check_inside(tmp)
+    try:
+        yield tmp
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def remove(path: str | os.PathLike) -> None:
+    """Delete a file, a folder with everything in it, or a symbolic link (not what it points to)."""
+    check_inside(Path(path).parent)  # the link or folder itself lies under the root
+    if os.path.islink(path) or not os.path.isdir(path):
+        os.unlink(path)
+    else:
+        shutil.rmtree(path)  # unlinks the links inside, never follows them
+
+
 def remove_temporaries(folder: str | os.PathLike) -> None:
     """Delete the temporary files that writers killed mid-write (SIGKILL, a crash) left below ``folder``."""
+    check_inside(folder)
     for dirpath, _, names in os.walk(folder):
         for name in names:
             if _TEMPORARY.fullmatch(name):

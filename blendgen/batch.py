@@ -11,17 +11,20 @@ from __future__ import annotations
 
 import os
 import random
+import re
 from pathlib import Path
 
 import yaml
 
 from blendgen.atomic import atomic_write
 from blendgen.recipe import load_recipe, schema
-from blendgen.recipe.errors import RecipeError
+from blendgen.recipe.errors import RecipeError, short_repr
 from blendgen.recipe.validate import File, FileOr, List, Map, Variants, Vec
 from blendgen.recipe.yamlio import load_yaml
 
 DRAWS = ("range", "choice")
+BATCH_NAME = r"[A-Za-z0-9_-]{1,56}"  # + "_<k:03d>" (up to 6 digits): a sequence name (schema.NAME)
+MAX_COUNT = 100_000
 
 
 def _number(v):
@@ -71,9 +74,10 @@ def expand(batch_file, count: int, seed: int) -> list[dict]:
         known = next((lines[path[:n]] for n in range(len(path), -1, -1) if path[:n] in lines), None)
         return RecipeError(message, file=batch_file, line=known, keypath=path)
 
-    if not isinstance(data, dict) or not isinstance(data.get("name"), str):
-        raise fail(("name",), "expected a batch recipe: a mapping with a plain name: (sequences are "
-                   "named <name>_000, <name>_001, ...)")
+    name = data.get("name") if isinstance(data, dict) else data
+    if not isinstance(name, str) or not re.fullmatch(BATCH_NAME, name):
+        raise fail(("name",), f"expected a batch recipe: a mapping with a name: matching {BATCH_NAME} "
+                   f"(sequences are named <name>_000, <name>_001, ...), got {short_repr(name)}")
     master, base = random.Random(seed), os.path.dirname(os.path.abspath(batch_file))
     recipes = []
     for k in range(count):
@@ -99,8 +103,8 @@ def write_recipes(recipes: list[dict], out_root) -> list[Path]:
 def run_batch(batch_file, count: int, seed: int, out_root, overrides=None, options=None) -> int:
     """Expand, write and validate every sequence, then render (and export) them all into ``out_root``
     (blendgen.orchestrate.run with ``options``); returns the exit status."""
-    if count < 1:
-        raise RecipeError(f"expected a count >= 1, got {count}", file=batch_file)
+    if not 1 <= count <= MAX_COUNT:
+        raise RecipeError(f"expected a count in [1, {MAX_COUNT}], got {count}", file=batch_file)
     paths = write_recipes(expand(batch_file, count, seed), out_root)
     recipes = [load_recipe(path, overrides) for path in paths]
     print(f"blendgen: batch of {count} sequences (seed {seed}): recipes in {Path(out_root) / 'recipes'}")

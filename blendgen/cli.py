@@ -93,16 +93,20 @@ def _batch(args):
 
 
 def _export(args):
+    from blendgen.atomic import confine
     from blendgen.export import export_dataset
 
-    export_dataset(args.dataset)
+    with confine(args.dataset):
+        export_dataset(args.dataset)
     return 0
 
 
 def _stats(args):
+    from blendgen.atomic import confine
     from blendgen.stats import main_stats
 
-    return main_stats(args.dataset, args.reference, args.output, args.pass_name, args.jobs)
+    with confine(args.output or args.dataset / "stats"):
+        return main_stats(args.dataset, args.reference, args.output, args.pass_name, args.jobs)
 
 
 def _drone_import(args):
@@ -121,7 +125,7 @@ def _drone_import(args):
 
 
 def build_parser():
-    parser = argparse.ArgumentParser(prog="blendgen", description=__doc__)
+    parser = _Parser(prog="blendgen", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
 
     validate = commands.add_parser("validate", help="check a recipe without rendering")
@@ -163,6 +167,13 @@ def build_parser():
     return parser
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors in one line (argparse prints the usage first)."""
+
+    def error(self, message):
+        self.exit(2, f"blendgen: error: {message} (see {self.prog} --help)\n")
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     from blendgen.errors import UserError
@@ -171,4 +182,8 @@ def main(argv=None) -> int:
         return args.run(args)
     except UserError as error:
         print(f"blendgen: error: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:  # a write failing (full disk, read-only file system) or a file vanishing
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"blendgen: error: {where}{error.strerror or error}", file=sys.stderr)
         return 2

@@ -30,13 +30,23 @@ class Passes:
 def _open(path: str | os.PathLike) -> dict[str, np.ndarray]:
     """All channels of every part as native arrays (decoding uses every CPU core).
 
-    Blender writes multilayer EXRs as multi-part files, one part per pass.
+    Blender may write a multilayer EXR as a multi-part file, one part per pass.
     """
     cores = len(os.sched_getaffinity(0))
     if OpenEXR.global_thread_count() < cores:
         OpenEXR.set_global_thread_count(cores)  # the default pool has no threads
     exr = OpenEXR.File(str(path), separate_channels=True)
     return {name: channel.pixels for part in exr.parts for name, channel in part.channels.items()}
+
+
+def exr_size(path: str | os.PathLike) -> tuple[int, int]:
+    """(width, height) of an EXR's first part, from its header alone."""
+    try:
+        header = OpenEXR.File(str(path), header_only=True).parts[0].header
+    except Exception as e:  # the bindings raise plain exceptions for unreadable files
+        raise OSError(f"{path}: not a readable OpenEXR file ({e})") from None
+    (xmin, ymin), (xmax, ymax) = header["dataWindow"]
+    return int(xmax - xmin + 1), int(ymax - ymin + 1)
 
 
 def read_channels(path: str | os.PathLike) -> dict[str, np.ndarray]:

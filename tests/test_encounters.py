@@ -209,7 +209,7 @@ def test_csv_resampling(tmp_path):
     ({"encounter": {"kind": "hover"}, "speed": 2},
      r"drones\[0\]\.flight\.speed: expected only one of 'encounter' and 'speed', got both"),
     ({"encounter": {"kind": "crossing", "speed": 0.0}},
-     r"drones\[0\]\.flight\.encounter\.speed: expected a number > 0, got 0\.0"),
+     r"drones\[0\]\.flight\.encounter\.speed: expected a number in \(0, 1000\], got 0\.0"),
     ({"encounter": {"kind": "head_on", "closing_speed": 0}},
      r"drones\[0\]\.flight\.encounter: expected a flight that moves \(every position is the same\)"),
 ])
@@ -231,3 +231,24 @@ def test_csv_errors(tmp_path, text, expected):
         resolved(tmp_path, {"csv": "bad.csv"})
     assert re.fullmatch(r".*" + expected + r" \(referenced from .*r\.yaml:\d+ drones\[0\]\.flight\.csv\)",
                                       str(info.value)), str(info.value)
+
+
+@pytest.mark.render
+def test_path_lengths_checked_before_blender_are_the_lengths_blender_evaluates():
+    import random
+
+    import bpy
+
+    from blendgen.blender import flight
+    from blendgen.recipe.paths import path_length
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    rng = random.Random(3)
+    for k in range(20):
+        points = [[rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(0, 3)] for _ in range(rng.randint(2, 6))]
+        if k % 4 == 0:  # a very short segment: Blender's 5:1 handle clamp
+            points[1] = [points[0][0] + 0.01, points[0][1], points[0][2]]
+        for smooth in (True, False):
+            curve = flight.make_path(f"p{k}{smooth}", points, smooth, bpy.context.scene.collection)
+            assert path_length(points, smooth) == pytest.approx(flight.path_length(curve), rel=1e-6, abs=1e-5)  # float32
+    bpy.ops.wm.read_factory_settings(use_empty=True)

@@ -66,14 +66,18 @@ def test_atomic_write_error_leaves_nothing_and_keeps_existing_file(tmp_path):
     assert only_file(tmp_path) == ["old.png"]
 
 
-def test_writer_failing_midway_leaves_no_file(tmp_path, monkeypatch):
-    def failing_imwrite(path, image, params=()):
-        open(path, "wb").write(b"half a png")
-        return False
+def test_writer_failing_midway_leaves_no_file_and_says_why(tmp_path):
+    import errno
+    import resource
 
-    monkeypatch.setattr(cv2, "imwrite", failing_imwrite)
-    with pytest.raises(OSError):
-        write_mask8(tmp_path / "m.png", np.zeros((H, W), bool))
+    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (200, hard))  # writes past 200 bytes fail, as on a full disk
+    try:
+        with pytest.raises(OSError) as info:
+            write_png_rgb(tmp_path / "m.png", np.random.default_rng(0).integers(0, 256, (64, 64, 3), dtype=np.uint8))
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
+    assert info.value.errno == errno.EFBIG
     assert only_file(tmp_path) == []
 
 

@@ -143,7 +143,7 @@ def test_overrides(tmp_path):
     r = load_recipe(write(tmp_path, MINIMAL + "camera: {preset: ardrone_front}\n"), {"resolution": [80, 60]})
     assert r["resolution"] == [80, 60]
     assert load_recipe(DEMO, {"frames": None})["frames"] == 24
-    assert re.fullmatch(r".*demo\.yaml: overrides\.frames: expected an integer >= 2, got 1", error_of(DEMO, {"frames": 1}))
+    assert re.fullmatch(r".*demo\.yaml: overrides\.frames: expected an integer in \[2, 20000\], got 1", error_of(DEMO, {"frames": 1}))
     assert "overrides.resolution[0]: expected an integer in [8, 8192], got 4" in error_of(DEMO, {"resolution": [4, 4]})
     assert "overrides.sample: unknown key 'sample' (did you mean 'samples'?)" in error_of(DEMO, {"sample": 4})
 
@@ -152,8 +152,8 @@ def test_overrides(tmp_path):
 
 @pytest.mark.parametrize("extra, expected", [
     ("      sped: 2\n", r"r\.yaml:6: drones\[0\]\.flight\.sped: unknown key 'sped' \(did you mean 'speed'\?\)"),
-    ("frames: many\n", r"r\.yaml:6: frames: expected an integer >= 2, got 'many'"),
-    ("fps: 1e3\n", r"r\.yaml:6: fps: expected a number > 0, got '1e3' \(YAML 1\.1 reads this as text.*"),
+    ("frames: many\n", r"r\.yaml:6: frames: expected an integer in \[2, 20000\], got 'many'"),
+    ("fps: 1e3\n", r"r\.yaml:6: fps: expected a number in \(0, 1000\], got '1e3' \(YAML 1\.1 reads this as text.*"),
     ("resolution: [320, 4]\n", r"r\.yaml:6: resolution\[1\]: expected an integer in \[8, 8192\], got 4"),
     ("scene:\n  sun_elevation: 95\n", r"r\.yaml:7: scene\.sun_elevation: expected a number in \[-90, 90\], got 95"),
     ("scene: {kind: feild}\n", r"r\.yaml:6: scene\.kind: expected one of 'field', 'urban', 'lab', 'corridor', 'blend', 'empty', got 'feild' \(did you mean 'field'\?\)"),
@@ -163,7 +163,7 @@ def test_overrides(tmp_path):
     ("  - name: a\n    flight: {points: [[0, 0, 1], [0, 1, 1]]}\n",
      r"r\.yaml:6: drones\[1\]\.name: expected a unique name, got 'a' \(already used by drones\[0\]\)"),
     ("  - name: b c\n    flight: {points: [[0, 0, 1], [0, 1, 1]]}\n",
-     r"r\.yaml:6: drones\[1\]\.name: expected a string matching \[A-Za-z0-9_-\]\+, got 'b c'"),
+     r"r\.yaml:6: drones\[1\]\.name: expected a string matching \[A-Za-z0-9_-\]\{1,64\}, got 'b c'"),
     ("  - name: b\n", r"r\.yaml:6: drones\[1\]\.flight: required key is missing"),
     ("outputs: {disparity: true}\n", r".*outputs\.disparity: expected false for a mono camera.*"),
     ("outputs:\n  on: true\n", r"r\.yaml:7: outputs\.True: keys must be strings, got True .*quote the key\)"),

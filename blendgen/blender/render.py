@@ -19,13 +19,15 @@ into ``final_XXXX.png`` (image only): with motion blur on, the Vector pass is al
 
 import time
 import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 import bpy
 
 from blendgen import conventions
-from blendgen.atomic import atomic_write
-from blendgen.blender import compat, stamps
+from blendgen.atomic import WriteFailed, atomic_write
+from blendgen.blender import compat
+from blendgen.formats import integrity
 from blendgen.errors import BlendgenWarning
 
 BEAUTY, DATA = "beauty", "data"  # view layer names, also the layer prefixes of the EXR channels
@@ -93,6 +95,17 @@ def configure(scene, recipe):
     cycles.use_layer_samples = "USE"
 
 
+@contextmanager
+def blender_writes(path):
+    """Blender's own file writers fail with a bare OSError or RuntimeError (``Error: Success``); name the
+    file instead, as a WriteFailed."""
+    try:
+        yield
+    except (OSError, RuntimeError) as e:
+        raise WriteFailed(f"{path}: Blender could not write it ({' '.join(str(e).split())}): is the disk full?") \
+            from None
+
+
 def _data_material():
     """Black emission: no light is sampled and nothing bounces, the data layer's shading costs ~nothing."""
     material = compat.node_material("blendgen_data")
@@ -107,8 +120,9 @@ def _data_material():
 def _save(image, scene, path, use_format):
     use_format(scene.render.image_settings)
     with atomic_write(path) as temp:
-        image.save_render(str(temp), scene=scene)
-        stamps.scrub(temp)
+        with blender_writes(path):
+            image.save_render(str(temp), scene=scene)
+        integrity.finish(temp, path)
 
 
 def render_layers(scene, layers, scale=1, motion_blur=False):

@@ -4,12 +4,11 @@ import json
 import math
 import random
 import shutil
-import tempfile
 from pathlib import Path
 
 import bpy
 
-from blendgen.atomic import atomic_write
+from blendgen.atomic import atomic_write, check_inside, make_folder, temporary
 from blendgen.blender import drone_models, flight, metadata, propellers, render
 from blendgen.blender.cameras import add_observer
 from blendgen.blender.drones import add_drone
@@ -19,20 +18,20 @@ from blendgen.formats.npz import write_npz
 LIBRARY_NAME = "drones.blend"
 
 
-def _drone_source(spec, render_dir):
+def _drone_source(spec, built_in):
     """(library path, collection, label for the metadata) of a drone spec."""
     if spec.get("library"):
         return spec["library"], spec["collection"], spec["library"]
-    return render_dir / LIBRARY_NAME, spec["model"], LIBRARY_NAME
+    return built_in, spec["model"], LIBRARY_NAME
 
 
-def build_scene(recipe, render_dir, library_dir=None):
+def build_scene(recipe, render_dir, library=None):
     """Reset Blender and assemble the recipe's scene; returns (scene, views, drones). The built-in drone
-    models are generated into ``library_dir`` (default: render_dir) / drones.blend and linked from there."""
-    library_dir = Path(library_dir or render_dir)
+    models are generated into ``library`` (default: render_dir / drones.blend) and linked from there."""
+    library = Path(library or render_dir / LIBRARY_NAME)
     bpy.ops.wm.read_factory_settings(use_empty=True)  # an earlier sequence's models would rename the new ones
     if any(not d.get("library") for d in recipe["drones"]):
-        with atomic_write(library_dir / LIBRARY_NAME) as temp:
+        with atomic_write(library) as temp, render.blender_writes(library):
             drone_models.write_library(temp)
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
@@ -43,16 +42,33 @@ def build_scene(recipe, render_dir, library_dir=None):
     rng = random.Random(recipe["seed"])
     drones = []
     for drone_id, spec in enumerate(recipe["drones"], start=1):
-        library, collection, label = _drone_source(spec, library_dir)
+        source, collection, label = _drone_source(spec, library)
         first_index = 1 + sum(len(d.parts) for d in drones)
-        drone = add_drone(scene, spec, drone_id, first_index, library, collection, label)
+        drone = add_drone(scene, spec, drone_id, first_index, source, collection, label)
         path = flight.make_path(f"path_{spec['name']}", spec["flight"]["points"], spec["flight"]["smooth"],
                                 scene.collection)
         flight.fly(drone.root, path, spec["flight"], recipe["fps"], recipe["frames"])
         for prop, direction in drone.propellers:
             propellers.spin(prop, spec["rpm"], recipe["fps"], direction, rng.uniform(0.0, 2.0 * math.pi))
         drones.append(drone)
+    _remove_scripts()
     return scene, views, drones
+
+
+def _remove_scripts():
+    """Drop every text block and driver that user files brought in (blendgen makes none): blendgen never
+    runs them (Blender's auto-run is off), and so scene.blend cannot run them either when a Blender with
+    auto-run on opens it."""
+    for text in list(bpy.data.texts):
+        bpy.data.texts.remove(text)
+    for kind in ("objects", "meshes", "materials", "node_groups", "worlds", "scenes", "shape_keys", "lights",
+                 "cameras", "curves", "collections"):
+        for block in getattr(bpy.data, kind):
+            for owner in (block, getattr(block, "node_tree", None)):
+                animation = getattr(owner, "animation_data", None)
+                if animation is not None and not owner.library:
+                    for driver in list(animation.drivers):
+                        animation.drivers.remove(driver)
 
 
 def _write_json(path, data):
@@ -66,7 +82,9 @@ def _write_setup(scene, recipe, render_dir, views, drones):
     with atomic_write(render_dir / "meshes.npz") as temp:
         write_npz(temp, metadata.mesh_arrays(drones))
     scene.frame_set(scene.frame_start)
-    bpy.ops.wm.save_as_mainfile(filepath=str(render_dir / "scene.blend"), relative_remap=True, copy=True)
+    check_inside(render_dir / "scene.blend")
+    with render.blender_writes(render_dir / "scene.blend"):
+        bpy.ops.wm.save_as_mainfile(filepath=str(render_dir / "scene.blend"), relative_remap=True, copy=True)
 
 
 def render_sequence(recipe, out_root, log=print, frames=None, setup=True, threads=None, on_frame=None):
@@ -79,11 +97,12 @@ def render_sequence(recipe, out_root, log=print, frames=None, setup=True, thread
     out_root = Path(out_root)
     render_dir = out_root / "renders" / recipe["name"]
     created = next((p for p in [*render_dir.parents][::-1] + [render_dir] if not p.exists()), None)
-    render_dir.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="blendgen-library-") as private:
+    make_folder(render_dir)
+    # a unit without setup links a copy of its own of the built-in models (drones.blend is the setup unit's),
+    # under a temporary name that a crash leaves for atomic.remove_temporaries
+    with temporary(render_dir / LIBRARY_NAME) as private:
         try:
-            # a unit without setup links its own copy of the built-in models: drones.blend is the setup unit's
-            scene, views, drones = build_scene(recipe, render_dir, None if setup else private)
+            scene, views, drones = build_scene(recipe, render_dir, library=None if setup else private)
         except Exception:
             if created is not None:  # leave no half-made output behind
                 shutil.rmtree(created, ignore_errors=True)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -13,6 +12,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from blendgen.atomic import remove
 from blendgen.conventions import frame_name
 from blendgen.export import depth as depth_products
 from blendgen.export.corridor import corridor_csv
@@ -67,10 +67,11 @@ class _Layout:
         return self.root / "training" / product / self.sequence / f"{frame_name(frame)}{suffix}"
 
     def existing(self) -> list[Path]:
-        """Every file and folder of this sequence's export that exists (COCO and YOLO span the dataset)."""
-        folders = [p for p in (self.root / "training").glob(f"*/{self.sequence}") if p.is_dir()]
+        """Every file and folder (or link) of this sequence's export that exists (COCO and YOLO span the
+        dataset)."""
+        folders = [p for p in (self.root / "training").glob(f"*/{self.sequence}") if p.is_dir() or p.is_symlink()]
         files = [self.labels, self.corridor, self.mot, self.visdrone, self.localisation, self.spring.folder]
-        return sorted(folders) + [p for p in files if p.exists()]
+        return sorted(folders) + [p for p in files if p.exists() or p.is_symlink()]
 
 
 def sequence_files(root: str | Path, sequence: str) -> list[Path]:
@@ -84,10 +85,7 @@ def sequence_files(root: str | Path, sequence: str) -> list[Path]:
 def remove_sequence_export(root: str | Path, sequence: str) -> None:
     """Delete what an earlier export of ``sequence`` wrote (so no stale frame outlives a shorter one)."""
     for path in _Layout(Path(root), sequence).existing():
-        if path.is_dir():
-            shutil.rmtree(path)
-        else:
-            path.unlink()
+        remove(path)
 
 
 def _read_frame(seq: RenderedSequence, index: int, flags: dict) -> _Frame:

@@ -12,6 +12,10 @@ import numpy as np
 from blendgen.conventions import PART_BODY, PART_NONE, PART_PROPELLER, final_name, frame_name, superres_name
 from blendgen.errors import UserError
 from blendgen.export.files import read_json
+from blendgen.export.metadata_check import MetadataError, check_metadata
+from blendgen.exr import exr_size
+from blendgen.formats.integrity import IncompleteFile, check_complete
+from blendgen.formats.masks import png_size
 from blendgen.recipe.schema import NAME
 
 
@@ -47,24 +51,55 @@ class RenderedSequence:
 
     @classmethod
     def load(cls, directory: str | Path) -> "RenderedSequence":
+        """The render folder, after checking everything an export reads: its metadata (metadata_check),
+        and that its render files are there, all of them and only them, of the metadata's size."""
         directory = Path(directory)
-        metadata = read_json(directory / "metadata.json")
-        numbers = [f["frame"] for f in metadata["frames"]]
-        if numbers != list(range(1, len(numbers) + 1)):
-            raise ExportError(f"{directory}: frames must be numbered 1..N in order, got {numbers[:5]}...")
-        if metadata.get("sequence") != directory.name or not re.fullmatch(NAME, directory.name):
-            raise ExportError(f"{directory / 'metadata.json'}: sequence: expected {directory.name!r} (the "
-                              f"folder's name, matching {NAME}), got {metadata.get('sequence')!r}")
-        if "objects" not in metadata:
-            raise ExportError(f"{directory / 'metadata.json'}: no 'objects' list (rendered by an older "
-                              "blendgen, whose passes are not point-sampled): render it again")
+        path = directory / "metadata.json"
+        try:
+            metadata = read_json(path)
+        except (OSError, UnicodeDecodeError, ValueError) as e:
+            raise ExportError(f"{path}: expected the JSON metadata of a render, got an unreadable file ({e})") from None
+        if isinstance(metadata, dict) and "frames" in metadata and "objects" not in metadata:
+            raise ExportError(f"{path}: no 'objects' list (rendered by an older blendgen, whose passes are not "
+                              "point-sampled): render it again")
+        try:
+            check_metadata(metadata)
+        except MetadataError as e:
+            raise ExportError(f"{path}: {e}") from None
+        if metadata["sequence"] != directory.name or not re.fullmatch(NAME, directory.name):
+            raise ExportError(f"{path}: sequence: expected {directory.name!r} (the folder's name, matching "
+                              f"{NAME}), got {metadata['sequence']!r}")
         sequence = cls(directory, metadata)
-        for frame in numbers:  # check everything before writing anything
-            for name in frame_files(metadata["recipe"], frame):
-                if not (directory / name).is_file():
-                    raise ExportError(f"{directory / name}: missing (expected a render of frame {frame}, "
-                                      f"view {name.split('/')[0]})")
+        sequence._check_files()
         return sequence
+
+    def _check_files(self) -> None:
+        """Every render file of every frame there and of the right size, no other frame's beside them
+        (checked before anything is written)."""
+        expected = set()
+        for frame in range(1, self.frame_count + 1):
+            expected |= set(frame_files(self.metadata["recipe"], frame))
+        for name in sorted(expected):
+            path = self.directory / name
+            if not path.is_file():
+                raise ExportError(f"{path}: missing (expected a render of frame {int(name[-8:-4])}, view "
+                                  f"{name.split('/')[0]})")
+            scale = self.supersample if path.name.startswith("superres_") else 1
+            try:
+                check_complete(path)
+                size = png_size(path) if path.suffix == ".png" else exr_size(path)
+            except OSError as e:
+                raise ExportError(str(e)) from None
+            except IncompleteFile as e:
+                raise ExportError(f"{e}: render it again") from None
+            if size != (self.size[0] * scale, self.size[1] * scale):
+                raise ExportError(f"{path}: {size[0]}x{size[1]} px, but the metadata says "
+                                  f"{self.size[0] * scale}x{self.size[1] * scale} (a render of another resolution)")
+        for view in self.metadata["views"]:
+            for path in sorted((self.directory / view).glob("*_[0-9][0-9][0-9][0-9].*")):
+                if f"{view}/{path.name}" not in expected:
+                    raise ExportError(f"{path}: not a file of this render ({self.frame_count} frames, "
+                                      "as the metadata says): left from an earlier one?")
 
     @property
     def name(self) -> str:

@@ -1,1 +1,2 @@
-"""Dataset file formats (flow, depth, camera, disparity, masks): pure NumPy/OpenCV readers and writers."""
+"""File formats (flow, depth, camera, disparity, masks, Spring, npz) and file integrity: NumPy/OpenCV/h5py
+readers and writers, and the standard-library-only modules the Blender side uses (npz, integrity)."""

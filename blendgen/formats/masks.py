@@ -16,10 +16,23 @@ PNG_COMPRESSION = [cv2.IMWRITE_PNG_COMPRESSION, 1]
 
 
 def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
-    """Write an array as PNG exactly as given (OpenCV channel order: BGR)."""
+    """Write an array as PNG exactly as given (OpenCV channel order: BGR). Encoded in memory and written
+    by Python, so a write that fails (a full disk) raises the OSError that says why."""
+    ok, encoded = cv2.imencode(".png", np.ascontiguousarray(image), PNG_COMPRESSION)
+    if not ok:
+        raise ValueError(f"OpenCV could not encode {path} ({image.dtype} {image.shape})")
     with atomic_write(path) as tmp:
-        if not cv2.imwrite(str(tmp), np.ascontiguousarray(image), PNG_COMPRESSION):
-            raise OSError(f"OpenCV could not write {path}")
+        with open(tmp, "wb") as handle:
+            handle.write(encoded.data)
+
+
+def png_size(path: str | os.PathLike) -> tuple[int, int]:
+    """(width, height) from a PNG's IHDR chunk."""
+    with open(path, "rb") as handle:
+        head = handle.read(24)
+    if len(head) < 24 or not head.startswith(b"\x89PNG\r\n\x1a\n") or head[12:16] != b"IHDR":
+        raise OSError(f"{path}: not a PNG file")
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
 
 
 def read_png(path: str | os.PathLike) -> np.ndarray:

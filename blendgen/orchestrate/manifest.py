@@ -17,6 +17,8 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from blendgen.atomic import check_inside
+
 MANIFEST = "manifest.jsonl"
 ORIGIN = ("recipe", "blendgen", "blender")  # what made a sequence's units
 ANNOTATIONS = ("annotations", "*")  # the key of the dataset-wide annotations
@@ -63,7 +65,7 @@ class Manifest:
 
     def record(self, entry: dict) -> None:
         """Append ``entry`` (a finished unit, or a reset) and flush it to disk."""
-        self.root.mkdir(parents=True, exist_ok=True)
+        check_inside(self.root / MANIFEST)
         with open(self.root / MANIFEST, "a", encoding="utf-8") as handle:
             handle.write(json.dumps(entry, sort_keys=True) + "\n")
             handle.flush()

@@ -16,6 +16,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from blendgen.atomic import make_folder
+
 
 def clock(seconds: float) -> str:
     seconds = int(round(seconds))
@@ -76,9 +78,9 @@ class RunLog:
 
     def __init__(self, root: Path):
         self.path = Path(root) / "logs" / "run.jsonl"
-        self.path.parent.mkdir(parents=True, exist_ok=True)
 
     def write(self, unit, event: str, **data) -> None:
+        make_folder(self.path.parent)
         now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="milliseconds")
         with open(self.path, "a", encoding="utf-8") as handle:
             handle.write(json.dumps({"time": now, "unit": unit.name, "event": event, **data}) + "\n")

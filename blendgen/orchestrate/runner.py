@@ -6,14 +6,14 @@ from __future__ import annotations
 
 import importlib.metadata
 import json
-import shutil
+import os
 import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from blendgen import __version__
-from blendgen.atomic import remove_temporaries
+from blendgen.atomic import confine, remove, remove_temporaries
 from blendgen.errors import UserError
 from blendgen.export.dataset import write_annotations
 from blendgen.export.sequence import remove_sequence_export, sequence_files
@@ -21,6 +21,7 @@ from blendgen.orchestrate.manifest import ANNOTATIONS, Manifest, file_sizes, rec
 from blendgen.orchestrate.pools import LocalPool, RayPool, gpu_count
 from blendgen.orchestrate.progress import Progress, RunLog
 from blendgen.orchestrate.units import Unit, render_outputs, render_units
+from blendgen.orchestrate.worker import UNWRITABLE
 
 INTERRUPTED = {signal.SIGINT: 130, signal.SIGTERM: 143}  # the shell's exit status for each
 
@@ -73,7 +74,8 @@ class Run:
                 what = "a different recipe" if earlier["recipe"] != self.made(name)["recipe"] else \
                     f"blendgen {earlier['blendgen']} with Blender {earlier['blender']}"
                 raise UserError(f"{folder}: already rendered from {what}; use --overwrite to render it again")
-            shutil.rmtree(folder, ignore_errors=True)
+            if folder.exists() or folder.is_symlink():
+                remove(folder)
             remove_sequence_export(self.root, name)
             self.manifest.record({"kind": "reset", "sequence": name})
 
@@ -144,7 +146,7 @@ class Run:
                 self.log.write(unit, "killed")
             for s, handler in previous.items():
                 signal.signal(s, handler)
-            if self.stop_status:
+            if self.stop_status in INTERRUPTED.values():
                 self.progress.message("blendgen: interrupted; the same command resumes the run")
             self.progress.close()
         if self.stop_status:
@@ -218,10 +220,14 @@ class Run:
             progress.message(f"blendgen: error: {unit.name} finished, but its files are not visible from this "
                              f"machine (e.g. {missing[0] if missing else 'none at all'}): the output root must be "
                              "on a file system that every node shares")
-        retry = status not in (0, 2) and attempt <= self.options.retries  # 2: bad input, the same next time
+        retry = status not in (0, 2, UNWRITABLE) and attempt <= self.options.retries  # 2: bad input
         self.log.write(unit, "retry" if retry else "fail", status=status, seconds=seconds, attempt=attempt,
                        log=str(log_path), **({"error": event["error"]} if "error" in event else {}))
         self.cleanup(unit)
+        if status == UNWRITABLE:  # a full disk or the like (its line is out): the other units would fail too
+            self.stop_status = 2
+            self.failed.append(unit.name)
+            return "failed"
         if retry:
             progress.message(f"blendgen: {unit.name} exited with status {status}; attempt {attempt + 1} "
                              f"(log: {log_path})")
@@ -232,7 +238,25 @@ class Run:
         return "failed"
 
 
+def output_root(root) -> Path:
+    """The output folder, created if need be; one-line UserErrors where it cannot be one."""
+    root = Path(root)
+    for place in [root, *root.parents]:
+        if place.exists() and not place.is_dir():
+            raise UserError(f"{root}: expected a folder to write the dataset into, but {place} is a file")
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise UserError(f"{root}: cannot create the output folder ({e.strerror})") from None
+    if not os.access(root, os.W_OK | os.X_OK):
+        raise UserError(f"{root}: cannot write into the output folder (read-only or not yours)")
+    return root
+
+
 def run(recipes: list[dict], root, options: Options | None = None, progress_stream=None) -> int:
     """Render (and export) ``recipes`` into ``root``; returns the exit status: 0, 1 (a unit failed),
-    130/143 (interrupted). Bad input raises UserError before anything runs."""
-    return Run(recipes, root, options or Options(), progress_stream).execute()
+    130/143 (interrupted). Bad input raises UserError before anything runs; nothing is written
+    outside ``root``."""
+    root = output_root(root)
+    with confine(root):
+        return Run(recipes, root, options or Options(), progress_stream).execute()

@@ -5,7 +5,9 @@ spec (JSON) on stdin, runs it, and reports on stdout, one JSON event per line:
     {"event": "frame", "frame": 3, "seconds": 1.9}        (render units, after each frame)
     {"event": "warning", "message": "blendgen: warning: ..."}
     {"event": "done", "device": "CPU"}                   (exit status 0)
-    {"event": "error", "message": "..."}                 (bad input: exit status 2, not worth a retry)
+    {"event": "error", "message": "..."}                 (bad input: exit status 2, not worth a retry;
+                                                          exit status 3: the output cannot be written, e.g.
+                                                          a full disk: the whole run must stop)
 
 Everything else the process prints, Blender's chatter included, goes to the unit's log file (or to
 stderr with ``verbose``). A crash (exit status 1, or a signal) leaves its traceback in that log.
@@ -17,6 +19,7 @@ even with SIGKILL, never leaves a Blender rendering on.
 from __future__ import annotations
 
 import ctypes
+import errno
 import json
 import os
 import signal
@@ -26,6 +29,8 @@ import sys
 import traceback
 
 PR_SET_PDEATHSIG = 1
+UNWRITABLE = 3  # exit status: the output cannot be written (full disk, quota, read-only, file too large)
+WRITE_FAILURES = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EFBIG, errno.EACCES}
 
 
 def start(spec: dict, env: dict | None = None) -> subprocess.Popen:
@@ -81,6 +86,8 @@ def _run(spec: dict, emit) -> str:
 def main() -> int:
     spec = json.loads(sys.stdin.read())
     report = os.fdopen(os.dup(1), "w", buffering=1)
+    if spec.get("log"):
+        os.makedirs(os.path.dirname(spec["log"]), exist_ok=True)
     chatter = os.open(spec["log"], os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644) if spec.get("log") else 2
     os.dup2(chatter, 1)  # print(), Blender's C-level output and tracebacks go to the log (or stderr)
     os.dup2(chatter, 2)
@@ -90,15 +97,26 @@ def main() -> int:
         report.write(json.dumps({"event": event, **data}) + "\n")
 
     emit("start", host=socket.gethostname(), pid=os.getpid())
+    from blendgen.atomic import WriteFailed, confine
     from blendgen.errors import UserError, report_warnings
 
     report_warnings(lambda line: emit("warning", message=line))
 
     try:
-        device = _run(spec, emit)
+        with confine(spec["root"]):
+            device = _run(spec, emit)
+    except WriteFailed as error:
+        emit("error", message=str(error))
+        return UNWRITABLE
     except UserError as error:
         emit("error", message=str(error))
         return 2
+    except OSError as error:
+        if error.errno not in WRITE_FAILURES:
+            traceback.print_exc()
+            return 1
+        emit("error", message=f"{error.filename}: {error.strerror}" if error.filename else str(error))
+        return UNWRITABLE
     except Exception:
         traceback.print_exc()
         return 1
@@ -107,4 +125,9 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    # no interpreter teardown: bpy 4.5's static destructors can deadlock at exit (a thread waiting on a
+    # file-closing thread), and every file is written and closed by now
+    os._exit(status)

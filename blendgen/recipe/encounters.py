@@ -20,6 +20,7 @@ from .validate import Bool, Map, Num, Str, Variants
 from .yamlio import read_text
 
 SUBSTEPS = 4  # path samples per frame interval: smooth sub-frame motion (motion blur) on curved paths
+MAX_WAYPOINTS = 1000  # of a random flight: bounds its speed x duration to MAX_WAYPOINTS x extent
 
 # --- small 3-vector helpers (tuples) -------------------------------------------------------------
 
@@ -62,9 +63,9 @@ def _kind(name, fields, speeds=("speed",), doc=""):
     """One encounter kind: where it starts relative to the observer, exactly one of ``speeds``, and
     its own ``fields``."""
     speed_fields = {
-        "speed": Num(0, lo_open=True, doc="m/s, absolute (world)"),
-        "closing_speed": Num(doc="m/s at which the distance to the observer shrinks (relative)"),
-        "relative_speed": Num(doc="m/s relative to the observer, along the flight direction"),
+        "speed": Num(0, 1000, lo_open=True, doc="m/s, absolute (world)"),
+        "closing_speed": Num(-1000, 1000, doc="m/s at which the distance to the observer shrinks (relative)"),
+        "relative_speed": Num(-1000, 1000, doc="m/s relative to the observer, along the flight direction"),
     }
     return Map({
         "kind": Str(choices=[name]),
@@ -249,16 +250,26 @@ def _target(enc, obs, rng, path, ctx):
         facing = _sub(obs.origin, anchor)  # nose towards the observer
         yaw = math.degrees(math.atan2(-facing[0], facing[1]))
         return (lambda t: _add(anchor, wobble(t))), [yaw] * obs.frames
-    # random: seeded waypoints in a box around the anchor until the smooth path is long enough
+    # random: seeded waypoints in a box around the anchor until the straight legs between them are longer
+    # than the flight; the smooth curve through them is longer still (it passes through every waypoint)
     needed = enc["speed"] * obs.duration
-    waypoints = []
-    while len(waypoints) < 2 or _length(_catmull_rom(waypoints)) <= needed:
+    if needed > MAX_WAYPOINTS * enc["extent"]:
+        raise ctx.fail(path + ("speed",), f"expected speed x duration ({needed:.4g} m) at most {MAX_WAYPOINTS} x "
+                       f"extent ({MAX_WAYPOINTS * enc['extent']:.4g} m): a path that long winds through the box "
+                       "more than a random flight should")
+    waypoints, legs = [tuple(c + rng.uniform(-enc["extent"], enc["extent"]) for c in anchor)], 0.0
+    for _ in range(20 * MAX_WAYPOINTS):  # legs average ~1.3 extent: ~MAX_WAYPOINTS / 1.3 at the most
+        if legs > needed:
+            break
         waypoints.append(tuple(c + rng.uniform(-enc["extent"], enc["extent"]) for c in anchor))
+        legs += _norm(_sub(waypoints[-1], waypoints[-2]))
     curve = _catmull_rom(waypoints)
     return (lambda t: _along(curve, enc["speed"] * t)[0]), None
 
 
 # --- recorded flights ----------------------------------------------------------------------------
+
+CSV_MAX_BYTES = 64 << 20  # a recorded flight: 64 MB of rows
 
 CSV_COLUMNS = ["time", "x", "y", "z", "yaw"]
 
@@ -268,8 +279,11 @@ def _read_csv(file, duration, note):
     def fail(line, message):
         return RecipeError(message, file=file, line=line, note=note)
 
-    rows = [(n, row) for n, row in enumerate(csv.reader(read_text(file).splitlines()), 1)
-            if "".join(row).strip() and not row[0].lstrip().startswith("#")]  # blank and comment lines
+    try:
+        rows = [(n, row) for n, row in enumerate(csv.reader(read_text(file, CSV_MAX_BYTES).splitlines()), 1)
+                if "".join(row).strip() and not row[0].lstrip().startswith("#")]  # blank and comment lines
+    except csv.Error as e:
+        raise fail(None, f"expected CSV rows of numbers, got unreadable CSV ({e})") from None
     header = [c.strip().lower() for c in rows[0][1]] if rows else []
     if header not in (CSV_COLUMNS[:4], CSV_COLUMNS):
         raise fail(rows[0][0] if rows else None, f"expected the header row time,x,y,z or time,x,y,z,yaw, got "

@@ -26,6 +26,8 @@ import re
 
 __all__ = ["YAMLSubsetError", "parse", "resolve_plain"]
 
+MAX_DIGITS = 30  # digits of a number: more is refused (Python refuses ints of over 4300 digits)
+
 
 class YAMLSubsetError(ValueError):
     def __init__(self, message: str, line: int):
@@ -103,6 +105,9 @@ def resolve_plain(text: str, line: int = 0):
         return None
     if text in _BOOLS:
         return _BOOLS[text]
+    number = _FLOAT_RE.fullmatch(text) or _INT_RE.fullmatch(text)
+    if number and sum(c.isdigit() for c in text) > MAX_DIGITS:
+        raise YAMLSubsetError(f"a number of more than {MAX_DIGITS} digits: {text[:20]!r}...", line)
     if _FLOAT_RE.fullmatch(text):
         return _to_float(text)
     if _INT_RE.fullmatch(text):

@@ -10,9 +10,10 @@ from __future__ import annotations
 import math
 
 from .encounters import ENCOUNTER, resolve_flights
+from .paths import path_length
 from .validate import Bool, File, FileOr, Int, List, Map, Num, Str, Variants, Vec
 
-NAME = r"[A-Za-z0-9_-]+"
+NAME = r"[A-Za-z0-9_-]{1,64}"  # names become file and folder names
 DEFAULT_RESOLUTION = [320, 240]
 DEFAULT_FOV = 60.0          # horizontal, degrees, when neither focal_length, fov nor a preset
 DEFAULT_SENSOR_WIDTH = 36.0  # mm
@@ -30,6 +31,10 @@ DRONE_MATERIALS = ["plastic", "matte", "metallic", "carbon"]
 OUTPUTS = ["flow", "backward_flow", "depth", "radial_depth", "disparity", "stereo_matching",
            "masks", "coco", "yolo", "mot", "visdrone", "localisation"]
 STEREO_OUTPUTS = ["disparity", "stereo_matching"]  # default true for stereo, false for mono
+
+# what the files a recipe names start with: plain, gzip- or zstd-compressed .blend; Radiance HDR; OpenEXR
+BLEND_MAGIC = (b"BLENDER", b"\x1f\x8b", b"\x28\xb5\x2f\xfd")
+HDRI_MAGIC = (b"#?RADIANCE", b"#?RGBE", b"\x76\x2f\x31\x01")
 
 XYZ = Vec(Num(), 3)
 RGB = Vec(Num(0, 1), 3)
@@ -91,7 +96,7 @@ FLIGHT = Map({
     "points": POINTS.replace(doc="inline [x, y, z] points in metres"),
     "smooth": Bool(default=True, doc="smooth curve through the points, else a polyline"),
     "offset": Vec(Num(), 3, default=[0.0, 0.0, 0.0], doc="added to every point, metres"),
-    "speed": Num(0, lo_open=True, doc="constant speed along the path (m/s) from `start`"),
+    "speed": Num(0, 1000, lo_open=True, doc="constant speed along the path (m/s) from `start`"),
     "start": Num(0, 1, default=0.0, doc="path fraction at the first frame"),
     "end": Num(0, 1, default=1.0, doc="path fraction at the last frame (< start: backwards)"),
     "easing": Str(choices=["linear", "ease_in_out"], default="linear"),
@@ -128,6 +133,12 @@ def finish_camera(out, given, path, ctx):
     if not near < far:
         raise ctx.expected(path + ("clip",), "[near, far] with near < far", out["clip"])
     flight = out["flight"]
+    looks = "look_at" in given or ("rotation" not in given and flight is None)
+    if looks:  # Track To from where the camera is (or passes) to the point it looks at needs a direction
+        places = [out["position"]] if flight is None else flight["points"] or []
+        if any(math.dist(place, out["look_at"]) < 1e-6 for place in places):
+            raise ctx.expected(path + ("look_at",), "a point away from where the camera is (it would look "
+                               "nowhere)", out["look_at"])
     return {
         "preset": out["preset"],
         "focal_length": focal,
@@ -167,11 +178,11 @@ def finish_drone(out, given, path, ctx):
 DRONE = Map({
     "name": Str(pattern=NAME, required=True, doc="unique in the recipe"),
     "model": Str(choices=DRONE_MODELS, default="micro_quad", doc="built-in model; exclusive with library"),
-    "library": File(suffixes=(".blend",), doc="a user .blend file; requires collection"),
+    "library": File(suffixes=(".blend",), magic=BLEND_MAGIC, doc="a user .blend file; requires collection"),
     "collection": Str(pattern=r"(?s).+", what="a collection name", doc="collection inside library"),
     "color": RGB.replace(default=[0.8, 0.1, 0.1], doc="[r, g, b] 0..1, built-in and imported models"),
     "material": Str(choices=DRONE_MATERIALS, default="plastic", doc="body finish, built-in and imported models"),
-    "rpm": Num(0, default=9000, doc="propeller speed"),
+    "rpm": Num(0, 100000, default=9000, doc="propeller speed"),
     "flight": FLIGHT.replace(required=True),
 }, exclusive=[("model", "library")], requires={"library": "collection", "collection": "library"},
     finish=finish_drone, what="a drone mapping (name:, flight:, ...)")
@@ -184,7 +195,7 @@ SCENE_OBJECT = Map({
     "rotation": XYZ.replace(default=[0.0, 0.0, 0.0], doc="Blender Euler XYZ, degrees"),
     "color": RGB.replace(default=[0.6, 0.6, 0.6]),
     "texture": Str(choices=["noise", "none"], default="noise", doc="aperiodic noise or a plain colour"),
-    "texture_scale": Num(0, lo_open=True, default=4.0, doc="noise features per metre"),
+    "texture_scale": Num(0, 1000, lo_open=True, default=4.0, doc="noise features per metre"),
 }, what="an object mapping (shape:, size:, position:, ...)")
 
 SCENE_KINDS = ["field", "urban", "lab", "corridor", "blend", "empty"]
@@ -223,7 +234,8 @@ def _scene(kind, fields, **kw):
         "kind": Str(choices=SCENE_KINDS, default=kind),
         **fields,
         "objects": List(SCENE_OBJECT, default=[], what="objects", doc="static boxes and planes"),
-        "hdri": File(suffixes=(".hdr", ".exr"), doc="equirectangular world image (lighting and background)"),
+        "hdri": File(suffixes=(".hdr", ".exr"), magic=HDRI_MAGIC,
+                     doc="equirectangular world image (lighting and background)"),
         "hdri_strength": Num(0, default=1.0),
     }, what=f"a scene mapping (kind: {kind}, ...)", **kw)
 
@@ -241,12 +253,12 @@ INDOOR_LIGHT = Num(0, default=1.0, doc="scales the ceiling lights")
 
 SCENE = Variants("kind", {
     "field": _scene("field", {
-        "ground_size": Num(0, lo_open=True, default=200.0, doc="m"),
+        "ground_size": Num(0, 100000, lo_open=True, default=200.0, doc="m"),
         "ground_color": RGB.replace(default=[0.18, 0.22, 0.12]),
         **OUTDOOR}, exclusive=SUN_KEYS, finish=finish_outdoor),
     "urban": _scene("urban", {
-        "street_length": Num(10, default=150.0, doc="m, along y, centred on the origin"),
-        "road_width": Num(2, default=8.0, doc="m, kerb to kerb"),
+        "street_length": Num(10, 2000, default=150.0, doc="m, along y, centred on the origin"),
+        "road_width": Num(2, 100, default=8.0, doc="m, kerb to kerb"),
         "building_height": Vec(Num(2, 300), 2, default=[8.0, 30.0], doc="[min, max] m"),
         **OUTDOOR}, exclusive=SUN_KEYS, finish=finish_urban),
     "lab": _scene("lab", {
@@ -258,11 +270,11 @@ SCENE = Variants("kind", {
         "width": Num(0.5, 50, default=2.0, doc="m, centred on x = 0"),
         "height": Num(1, 50, default=2.6, doc="m"),
         "length": Num(2, 1000, default=40.0, doc="m, along y, centred on the origin"),
-        "door_spacing": Num(1, default=5.0, doc="m between doors along each wall"),
+        "door_spacing": Num(1, 1000, default=5.0, doc="m between doors along each wall"),
         "line_width": Num(0, default=0.05, doc="painted floor centre line, m; 0: none"),
         "light_strength": INDOOR_LIGHT}, finish=finish_corridor),
     "blend": _scene("blend", {
-        "file": File(suffixes=(".blend",), required=True, doc="user environment"),
+        "file": File(suffixes=(".blend",), magic=BLEND_MAGIC, required=True, doc="user environment"),
         "scene_name": Str(pattern=r"(?s).+", what="a scene name", doc="default: the file's first scene by name"),
     }),
     "empty": _scene("empty", {}),
@@ -293,9 +305,27 @@ GROUND_TRUTH = Map({
 }, default={})
 
 
+def _check_path_lengths(out, ctx):
+    """A flight at constant ``speed`` must find enough path ahead of ``start`` for the whole sequence
+    (with the --frames override applied); Blender evaluates the same length (recipe.paths)."""
+    flights = [(("camera", "flight"), out["camera"]["flight"])]
+    flights += [(("drones", i, "flight"), d["flight"]) for i, d in enumerate(out["drones"])]
+    duration = (out["frames"] - 1) / out["fps"]
+    for where, flight in flights:
+        if flight is None or flight["speed"] is None:
+            continue
+        needed = flight["speed"] * duration
+        ahead = (1.0 - flight["start"]) * path_length(flight["points"], flight["smooth"])
+        if needed > ahead + 1e-4:
+            raise ctx.fail(where + ("speed",), f"expected a speed that the path can hold: {flight['speed']:g} m/s "
+                           f"for {duration:.2f} s ({out['frames']} frames at {out['fps']:g} fps) needs "
+                           f"{needed:.2f} m of path, but {ahead:.2f} m lie ahead of start={flight['start']:g}")
+
+
 def finish_recipe(out, given, path, ctx):
     camera = out["camera"]
     resolve_flights(out, ctx)
+    _check_path_lengths(out, ctx)
     if out["resolution"] is None:
         preset = CAMERA_PRESETS.get(camera["preset"], {})
         out["resolution"] = list(preset.get("resolution", DEFAULT_RESOLUTION))
@@ -312,8 +342,8 @@ def finish_recipe(out, given, path, ctx):
 RECIPE = Map({
     "name": Str(pattern=NAME, required=True, doc="sequence name"),
     "seed": Int(0, 2**31 - 1, default=0),
-    "fps": Num(0, lo_open=True, default=24),
-    "frames": Int(2, default=24, doc="frame count; frames are numbered from 1"),
+    "fps": Num(0, 1000, lo_open=True, default=24),
+    "frames": Int(2, 20000, default=24, doc="frame count (bounds the work validation does); numbered from 1"),
     "resolution": Vec(Int(8, 8192), 2, doc="[W, H] px; default [320, 240] (or the preset's)"),
     "scene": FileOr(SCENE, default={}, doc="a scene mapping, or the path of a scene file (scenes/)"),
     "camera": CAMERA,

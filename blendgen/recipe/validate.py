@@ -60,7 +60,14 @@ def _looks_numeric(text: str) -> bool:
 
 
 def _num(x) -> str:
+    if isinstance(x, float) and x.is_integer() and abs(x) < 1e16:
+        return str(int(x))
     return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+# Every number lies in [-LIMIT, LIMIT] unless its spec says otherwise: Blender (float32) and every
+# geometric computation stay well away from overflow, and no range check can be skipped.
+LIMIT = 1e6
 
 
 def check(spec, value, path, ctx: Context):
@@ -108,7 +115,7 @@ class Num(Spec):
 
     noun, plural = "a number", "numbers"
 
-    def __init__(self, lo=None, hi=None, *, lo_open: bool = False, **kw):
+    def __init__(self, lo=-LIMIT, hi=LIMIT, *, lo_open: bool = False, **kw):
         super().__init__(**kw)
         self.lo, self.hi, self.lo_open = lo, hi, lo_open
 
@@ -116,13 +123,7 @@ class Num(Spec):
         return isinstance(value, (int, float)) and not isinstance(value, bool)
 
     def expected(self):
-        if self.lo is not None and self.hi is not None:
-            return f"{self.noun} in [{_num(self.lo)}, {_num(self.hi)}]"
-        if self.lo is not None:
-            return f"{self.noun} {'>' if self.lo_open else '>='} {_num(self.lo)}"
-        if self.hi is not None:
-            return f"{self.noun} <= {_num(self.hi)}"
-        return self.noun
+        return f"{self.noun} in {'(' if self.lo_open else '['}{_num(self.lo)}, {_num(self.hi)}]"
 
     def check(self, value, path, ctx):
         if not self.type_ok(value):
@@ -130,11 +131,9 @@ class Num(Spec):
             if isinstance(value, str) and _looks_numeric(value):
                 hint = " (YAML 1.1 reads this as text: write e.g. 1000 or 1.0e+3)"
             raise ctx.expected(path, self.expected(), value, hint)
-        if not math.isfinite(value):
+        if isinstance(value, float) and not math.isfinite(value):
             raise ctx.expected(path, f"a finite {self.noun[2:]}", value)
-        if self.lo is not None and (value < self.lo or (self.lo_open and value == self.lo)):
-            raise ctx.expected(path, self.expected(), value)
-        if self.hi is not None and value > self.hi:
+        if value < self.lo or (self.lo_open and value == self.lo) or value > self.hi:
             raise ctx.expected(path, self.expected(), value)
         return self.convert(value)
 
@@ -183,12 +182,12 @@ class Str(Spec):
 
 
 class File(Str):
-    """A path, relative to the file it is written in; must name an existing file. Resolves to
-    an absolute path."""
+    """A path, relative to the file it is written in; must name an existing, readable file (starting
+    with one of ``magic``, when given: the signatures of its format). Resolves to an absolute path."""
 
-    def __init__(self, *, suffixes=(), **kw):
+    def __init__(self, *, suffixes=(), magic=(), **kw):
         super().__init__(**kw)
-        self.suffixes = tuple(suffixes)
+        self.suffixes, self.magic = tuple(suffixes), tuple(magic)
 
     def expected(self):
         kind = " or ".join(self.suffixes)
@@ -202,6 +201,15 @@ class File(Str):
         full = os.path.abspath(os.path.join(ctx.base_dir, os.path.expanduser(value)))
         if not os.path.isfile(full):
             raise ctx.fail(path, f"expected {self.expected()}, got {value!r} (no file {full})")
+        try:
+            with open(full, "rb") as handle:
+                head = handle.read(16)
+        except OSError as e:
+            raise ctx.fail(path, f"expected a readable file, got {value!r} ({e.strerror})") from None
+        if self.magic and not head.startswith(self.magic):
+            kind = " or ".join(self.suffixes)
+            raise ctx.fail(path, f"expected a {kind} file, got {value!r}, which is "
+                           f"{'empty' if not head else 'not one (it does not start like one)'}")
         return full
 
 

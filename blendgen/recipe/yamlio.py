@@ -4,12 +4,21 @@
 numbers: of the key for mapping entries, of the item's node for sequence items, ``()`` for the
 root node. Both back-ends give the same data and lines for the subset miniyaml reads; both refuse
 duplicate keys, timestamps, merge keys and tags other than the plain JSON-like types.
+
+The work is bounded whatever the file holds: at most MAX_BYTES of text, MAX_DEPTH levels of nesting
+and MAX_NODES values (aliases count every time they are used, so an alias bomb stops at once);
+numbers of more than MAX_DIGITS digits are refused.
 """
 
 from __future__ import annotations
 
 from . import miniyaml
 from .errors import RecipeError
+
+MAX_BYTES = 1 << 20  # recipes, scene and trajectory files are a few kB
+MAX_DEPTH = 32  # nesting levels of mappings and lists
+MAX_NODES = 200_000  # values (scalars, lists, mappings) after alias expansion
+MAX_DIGITS = miniyaml.MAX_DIGITS  # digits of an integer or float
 
 try:
     import yaml as _yaml
@@ -27,10 +36,15 @@ _REFUSED = {  # the same messages as miniyaml's
 }
 
 
-def read_text(path) -> str:
+def read_text(path, limit: int = MAX_BYTES) -> str:
+    """A UTF-8 text file of at most ``limit`` bytes; errors are one-line RecipeErrors."""
     try:
         with open(path, encoding="utf-8") as f:
-            return f.read()
+            text = f.read(limit + 1)
+        if len(text.encode("utf-8")) > limit:
+            raise RecipeError(f"the file is larger than {limit >> 10} kB: not a recipe, scene or trajectory "
+                              "file", file=path)
+        return text
     except UnicodeDecodeError:
         raise RecipeError("cannot read the file: it is not UTF-8 text", file=path) from None
     except OSError as e:
@@ -44,16 +58,50 @@ def load_yaml(path, backend: str | None = None):
     """
     text = read_text(path)
     backend = backend or BACKEND
-    if backend == "pyyaml":
-        if _yaml is None:
-            raise RuntimeError("PyYAML is not importable")
-        return _load_pyyaml(text, path)
-    if backend != "miniyaml":
+    if backend not in ("pyyaml", "miniyaml"):
         raise ValueError(f"unknown YAML backend {backend!r}")
+    if backend == "pyyaml" and _yaml is None:
+        raise RuntimeError("PyYAML is not importable")
+    bad = next((c for c in text if c < " " and c not in "\t\n\r"), None)
+    if bad is not None:
+        line = text[:text.index(bad)].count("\n") + 1
+        raise RecipeError(f"invalid YAML: control character {bad!r} (not allowed in YAML text)", file=path,
+                          line=line)
     try:
-        return miniyaml.parse(text)
-    except miniyaml.YAMLSubsetError as e:
-        raise RecipeError(f"invalid YAML: {e.message}", file=path, line=e.line) from None
+        if backend == "pyyaml":
+            data, lines = _load_pyyaml(text, path)
+        else:
+            try:
+                data, lines = miniyaml.parse(text)
+            except miniyaml.YAMLSubsetError as e:
+                raise RecipeError(f"invalid YAML: {e.message}", file=path, line=e.line) from None
+    except RecursionError:
+        raise RecipeError(f"invalid YAML: nested more than {MAX_DEPTH} levels deep", file=path) from None
+    _check_size(data, path, lines)
+    return data, lines
+
+
+def _check_size(data, path, lines) -> None:
+    """Refuse documents nested deeper than MAX_DEPTH or with numbers of more than MAX_DIGITS digits."""
+    stack = [(data, ())]
+    while stack:
+        value, at = stack.pop()
+        if len(at) > MAX_DEPTH:
+            raise RecipeError(f"invalid YAML: nested more than {MAX_DEPTH} levels deep", file=path,
+                              line=_line(lines, at))
+        if isinstance(value, dict):
+            stack += [(v, at + (k,)) for k, v in value.items()]
+        elif isinstance(value, list):
+            stack += [(v, at + (i,)) for i, v in enumerate(value)]
+        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** MAX_DIGITS:
+            raise RecipeError(f"invalid YAML: a number of more than {MAX_DIGITS} digits", file=path,
+                              line=_line(lines, at))
+
+
+def _line(lines, path):
+    while path and path not in lines:
+        path = path[:-1]
+    return lines.get(path)
 
 
 def _load_pyyaml(text: str, path):
@@ -85,16 +133,24 @@ class _Converter:
     def __init__(self, loader, path, lines):
         self.loader, self.path, self.lines = loader, path, lines
         self.active: set = set()  # node ids being converted (recursive aliases)
+        self.count = 0  # values converted, aliases counted each time
 
     def fail(self, message, node):
         raise RecipeError(f"invalid YAML: {message}", file=self.path, line=node.start_mark.line + 1)
 
     def node(self, node, path):
+        self.count += 1
+        if self.count > MAX_NODES:
+            self.fail(f"more than {MAX_NODES} values (aliases count each time they are used)", node)
+        if len(path) > MAX_DEPTH:
+            self.fail(f"nested more than {MAX_DEPTH} levels deep", node)
         if isinstance(node, _yaml.ScalarNode):
             if node.tag in _REFUSED:
                 self.fail(f"{_REFUSED[node.tag]}: {node.value!r}", node)
             if node.tag not in _SCALAR_TAGS:
                 self.fail(f"the tag {node.tag!r} is not supported", node)
+            if node.tag in (_TAG + "int", _TAG + "float") and sum(c.isdigit() for c in node.value) > MAX_DIGITS:
+                self.fail(f"a number of more than {MAX_DIGITS} digits: {node.value[:20]!r}...", node)
             return self.loader.construct_object(node)
         if id(node) in self.active:
             self.fail("recursive aliases are not supported", node)

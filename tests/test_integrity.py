@@ -1,4 +1,5 @@
-"""Run-dependent metadata (Cycles' render times) is removed from Blender's PNG and EXR files."""
+"""Blender's PNG and EXR files: incomplete ones are caught, run-dependent metadata (Cycles' render times)
+is removed."""
 
 import struct
 import zlib
@@ -7,7 +8,9 @@ import cv2
 import numpy as np
 import OpenEXR
 
-from blendgen.blender.stamps import scrub
+import pytest
+
+from blendgen.formats.integrity import IncompleteFile, check_complete, finish
 
 
 def _chunk(kind: bytes, data: bytes) -> bytes:
@@ -29,7 +32,7 @@ def test_png_text_chunks_go_and_the_pixels_stay(tmp_path):
     png_with_text(a, image, b"00:01.27")
     png_with_text(b, image, b"00:03.02")
     assert a.read_bytes() != b.read_bytes()
-    scrub(a), scrub(b)
+    finish(a), finish(b)
     assert a.read_bytes() == b.read_bytes() and b"tEXt" not in a.read_bytes()
     assert np.array_equal(cv2.imread(str(a)), image)
 
@@ -49,10 +52,28 @@ def test_exr_time_digits_become_zeros_in_every_part(tmp_path):
     exr_with_times(a, "00:01.27")
     exr_with_times(b, "00:03.02")
     assert a.read_bytes() != b.read_bytes()
-    scrub(a), scrub(b)
+    finish(a), finish(b)
     assert a.read_bytes() == b.read_bytes()
     parts = OpenEXR.File(str(a)).parts
     assert [p.header["cycles.beauty.render_time" if i == 0 else "cycles.data.render_time"]
             for i, p in enumerate(parts)] == ["00:00.00", "00:00.00"]
     assert parts[0].header["cycles.beauty.samples"] == "16"  # other attributes stay
     assert (parts[1].channels["data.Depth.Z"].pixels == 2.0).all()
+
+
+@pytest.mark.parametrize("kind", ["png", "exr"])
+def test_a_file_cut_short_anywhere_is_incomplete_and_named(tmp_path, kind):
+    path = tmp_path / f"whole.{kind}"
+    if kind == "png":
+        png_with_text(path, np.random.default_rng(2).integers(0, 256, (40, 30, 3), dtype=np.uint8), b"00:00.10")
+    else:
+        exr_with_times(path, "00:00.10")
+    data = path.read_bytes()
+    cut = tmp_path / f"cut.{kind}"
+    for length in sorted({0, 7, 8, 30, len(data) // 3, len(data) // 2, len(data) - 20, len(data) - 1}):
+        cut.write_bytes(data[:length])
+        with pytest.raises(IncompleteFile, match=r"^frame_0001\.\w+: incomplete, \d+ bytes .*is the disk full"):
+            finish(cut, name=f"frame_0001.{kind}")
+        with pytest.raises(IncompleteFile, match=r"cut\.\w+: incomplete"):
+            check_complete(cut)
+    finish(path)  # the whole file is fine
