@@ -58,6 +58,11 @@ def make_folder(path: str | os.PathLike) -> Path:
     return Path(path)
 
 
+def _temporary_name(path: Path) -> Path:
+    """A hidden name beside ``path`` with its suffix, that remove_temporaries recognises."""
+    return path.with_name(f".{path.stem}.tmp-{secrets.token_hex(4)}{path.suffix}")
+
+
 @contextmanager
 def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path next to ``path`` (same suffix); on success it replaces ``path``.
@@ -69,7 +74,7 @@ def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
     path = Path(path)
     check_inside(path)
     make_folder(path.parent)
-    tmp = path.with_name(f".{path.stem}.tmp-{secrets.token_hex(4)}{path.suffix}")
+    tmp = _temporary_name(path)
     try:
         yield tmp
         os.replace(tmp, path)
@@ -81,8 +86,7 @@ def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
 @contextmanager
 def temporary(path: str | os.PathLike) -> Iterator[Path]:
     """A temporary file's path next to ``path`` (named like atomic_write's), deleted after the block."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.stem}.tmp-{secrets.token_hex(4)}{path.suffix}")
+    tmp = _temporary_name(Path(path))
     check_inside(tmp)
     try:
         yield tmp
