@@ -55,6 +55,13 @@ def workers_running():
     return listing.stdout.split()
 
 
+def wait_for(predicate, timeout=120):
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+
+
 def test_one_progress_view_a_run_log_and_blender_kept_quiet(uninterrupted):
     out, result = uninterrupted
     lines = result.stderr.splitlines()
@@ -110,18 +117,12 @@ def test_sigkill_at_random_points_then_resume_gives_the_uninterrupted_dataset(un
         time.sleep(rng.uniform(1.0, 5.0))
         process.kill()  # SIGKILL: no handler runs
         process.wait()
-        time.sleep(0.5)
-        assert not workers_running()  # the workers die with the orchestrator
+        wait_for(lambda: not workers_running(), timeout=10)  # the workers die with the orchestrator
     result = subprocess.run(command(batch_file, out, "--chunk", 1), capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
-    assert compared_files(out) == compared_files(uninterrupted[0])
-
-
-def wait_for(predicate, timeout=120):
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        assert time.monotonic() < deadline
-        time.sleep(0.05)
+    resumed, reference = compared_files(out), compared_files(uninterrupted[0])
+    assert sorted(resumed) == sorted(reference)
+    assert not [name for name in reference if resumed[name] != reference[name]]
 
 
 def test_ctrl_c_during_a_cycles_render_stops_within_seconds_and_the_next_run_resumes(tmp_path):
