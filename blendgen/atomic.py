@@ -51,6 +51,12 @@ def check_inside(path: str | os.PathLike) -> None:
         raise OutsideRoot(f"{shown}: outside the output root {root}: refusing to write there")
 
 
+def file_in_the_way(folder: str | os.PathLike) -> Path | None:
+    """The file (not a folder) at ``folder`` or at one of its parents, which would stop it being made."""
+    folder = Path(folder)
+    return next((p for p in [folder, *folder.parents] if p.exists() and not p.is_dir()), None)
+
+
 def make_folder(path: str | os.PathLike) -> Path:
     """``mkdir -p`` of a folder under the root."""
     check_inside(path)

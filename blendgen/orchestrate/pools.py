@@ -76,9 +76,6 @@ class LocalPool:
                 self.slots.append(event["slot"])
         return unit, event
 
-    def pids(self) -> dict:
-        return {unit: process.pid for unit, process in self.processes.items()}
-
     def stop(self) -> None:
         """Kill every running worker (and what it started) at once."""
         for process in list(self.processes.values()):
@@ -146,9 +143,6 @@ class RayPool:
         except Exception:  # ray.util.queue.Empty
             return None
         return self.units[tuple(key)], event
-
-    def pids(self) -> dict:
-        return {}
 
     def stop(self) -> None:
         for ref in list(self.refs):

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from blendgen import __version__
-from blendgen.atomic import confine, remove, remove_temporaries
+from blendgen.atomic import confine, file_in_the_way, remove, remove_temporaries
 from blendgen.errors import UserError
 from blendgen.export.dataset import write_annotations
 from blendgen.export.sequence import remove_sequence_export, sequence_files
@@ -160,7 +160,8 @@ class Run:
             if pool.can_start(unit):
                 self.pending.remove(unit)
                 self.attempts[unit] = self.attempts.get(unit, 0) + 1
-                self.cleanup(unit)
+                if unit.kind == "render":  # what a killed attempt left (an export clears its own files first)
+                    self.cleanup(unit)
                 self.started[unit] = time.monotonic()
                 self.running.add(unit)
                 pool.start(unit, self.spec(unit, pool.threads))
@@ -241,9 +242,9 @@ class Run:
 def output_root(root) -> Path:
     """The output folder, created if need be; one-line UserErrors where it cannot be one."""
     root = Path(root)
-    for place in [root, *root.parents]:
-        if place.exists() and not place.is_dir():
-            raise UserError(f"{root}: expected a folder to write the dataset into, but {place} is a file")
+    blocked = file_in_the_way(root)
+    if blocked is not None:
+        raise UserError(f"{root}: expected a folder to write the dataset into, but {blocked} is a file")
     try:
         root.mkdir(parents=True, exist_ok=True)
     except OSError as e:

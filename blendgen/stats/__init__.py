@@ -59,10 +59,11 @@ def main_stats(dataset: Path, references: list[Path], out_dir: Path | None = Non
                pass_name: str = "clean", jobs: int = 1) -> int:
     """Write DATASET's statistics report (compared with each reference) to ``out_dir``
     (default DATASET/stats) and print a summary table; returns 0. Bad input raises StatsError."""
+    from blendgen.atomic import file_in_the_way
     from blendgen.stats import report  # matplotlib loads only when a report is written
 
     out_dir = Path(out_dir) if out_dir is not None else Path(dataset) / "stats"
-    blocked = next((p for p in [out_dir, *out_dir.parents] if p.exists() and not p.is_dir()), None)
+    blocked = file_in_the_way(out_dir)
     if blocked is not None:  # before the work, not after it
         raise StatsError(f"{out_dir}: expected a folder for the report, but {blocked} is a file")
     doc = compute_stats(dataset, references, pass_name, jobs)
