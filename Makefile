@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -e '.[test]' 'bpy==$(BPY)'
+	$(VENV)/bin/pip install -q --no-deps 'trackeval==1.0.0'
 	touch $@
 
 demo: $(STAMP)

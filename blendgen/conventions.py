@@ -13,6 +13,10 @@ Poses
     World frame is Blender's: z up.
 Frames
     Numbered from 1, as in MPI Sintel; files are ``frame_0001.*``.
+Boxes
+    ``[x, y, w, h]`` in pixel-edge coordinates: pixel column c spans [c, c+1], so mask columns a..b give
+    x = a, w = b - a + 1. MOTChallenge and VisDrone rows count pixels from 1 (their top-left pixel is
+    (1, 1)): ``one_based_box`` gives their left = x + 1, top = y + 1.
 Flow
     Forward flow at frame t: displacement (px) of each pixel's surface point from t to t+1.
     Backward flow at frame t: displacement from t to t-1.
@@ -66,6 +70,12 @@ def linear_to_srgb(v: np.ndarray) -> np.ndarray:
 def frame_name(frame: int) -> str:
     """File stem for a frame number (frames count from 1)."""
     return f"frame_{frame:04d}"
+
+
+def one_based_box(box) -> list:
+    """A pixel-edge box [x, y, w, h] as MOTChallenge and VisDrone rows give it: [x + 1, y + 1, w, h]."""
+    x, y, w, h = box
+    return [x + 1, y + 1, w, h]
 
 
 def superres_name(frame: int) -> str:

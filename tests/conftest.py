@@ -56,13 +56,12 @@ def load_metadata(render_dir: Path) -> dict:
 
 def compared_files(root: Path) -> dict[str, bytes]:
     """Every file of a dataset root that must be byte-identical between two runs of the same recipes:
-    all but the run's records (manifest.jsonl, logs/), Blender's .blend files (they hold memory
-    addresses) and yolo/data.yaml (it names its own, absolute, root)."""
+    all but the run's records (manifest.jsonl, logs/) and Blender's .blend files (they hold memory
+    addresses)."""
     files = {}
     for path in sorted(Path(root).rglob("*")):
         name = path.relative_to(root).as_posix()
-        if path.is_file() and path.suffix != ".blend" and name not in ("manifest.jsonl", "yolo/data.yaml") \
-                and not name.startswith("logs/"):
+        if path.is_file() and path.suffix != ".blend" and name != "manifest.jsonl" and not name.startswith("logs/"):
             files[name] = path.read_bytes()
     return files
 

@@ -13,7 +13,7 @@ from blendgen.export import export_dataset
 from blendgen.export.files import place_rgb_png
 from blendgen.export.outputs import resolve_outputs
 from blendgen.export.yolo import split_sequences
-from evaluators import coco_self_ap, mot_self_scores
+from evaluators import coco_self_ap, motmetrics_scores
 
 FAST = {"flow": False, "stereo_matching": False}
 
@@ -59,13 +59,14 @@ def test_coco_loads_and_evaluates_perfectly_against_itself(dataset):
 
 def test_mot_ground_truth_scores_perfectly_against_itself(dataset):
     root, _ = dataset
-    gt_path = root / "mot" / "alpha_seq" / "gt" / "gt.txt"
-    assert mot_self_scores(gt_path) == (1.0, 1.0, 4)
-    row = gt_path.read_text().splitlines()[0].split(",")
+    folder = root / "mot" / "blendgen-train" / "alpha_seq"
+    assert motmetrics_scores(folder / "gt" / "gt.txt") == (1.0, 1.0, 4)
+    row = (folder / "gt" / "gt.txt").read_text().splitlines()[0].split(",")
     assert row[0] == "1" and row[6:8] == ["1", "1"]
-    seqinfo = (root / "mot" / "alpha_seq" / "seqinfo.ini").read_text()
+    seqinfo = (folder / "seqinfo.ini").read_text()
     assert "seqLength=4" in seqinfo and "imWidth=64" in seqinfo and "imDir=img1" in seqinfo
-    assert (root / "mot" / "alpha_seq" / "img1" / "000004.png").exists()
+    assert (folder / "img1" / "000004.png").exists()
+    assert (root / "mot" / "seqmaps" / "blendgen-train.txt").read_text() == "name\nalpha_seq\nbravo_seq\n"
 
 
 def test_yolo_labels_parse_back_to_the_boxes(dataset):

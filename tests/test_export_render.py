@@ -9,7 +9,7 @@ import pytest
 
 from blendgen.export import export_dataset
 from conftest import drone_ids
-from evaluators import coco_self_ap, mot_self_scores
+from evaluators import coco_self_ap, motmetrics_scores
 
 pytestmark = pytest.mark.render
 
@@ -31,7 +31,7 @@ def test_coco_and_mot_ground_truth_score_perfectly(exported):
         gt, ap = coco_self_ap(exported / "annotations" / "coco_instances.json", iou_type)
         assert ap == pytest.approx(1.0)
     assert len(gt.getAnnIds()) == len(visible)
-    mota, idf1, frames = mot_self_scores(exported / "mot" / "tiny" / "gt" / "gt.txt")
+    mota, idf1, frames = motmetrics_scores(exported / "mot" / "blendgen-train" / "tiny" / "gt" / "gt.txt")
     assert (mota, idf1, frames) == (1.0, 1.0, labels["frame_count"])
 
 

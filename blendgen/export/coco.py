@@ -1,5 +1,6 @@
 """COCO instances (``annotations/coco_instances.json``) over all sequences: visible drones only,
-boxes [x, y, w, h] in pixel-edge coordinates, RLE masks from the 16-bit instance masks."""
+boxes [x, y, w, h] in pixel-edge coordinates, RLE masks from the 16-bit instance masks. Each image's
+``file_name`` is relative to the dataset root (pycocotools' image root)."""
 
 from __future__ import annotations
 
@@ -10,9 +11,8 @@ from pycocotools import mask as mask_utils
 
 from blendgen import __version__
 from blendgen.conventions import frame_name
+from blendgen.export.classes import CLASSES, DRONE
 from blendgen.export.objects import objects_by_frame
-
-CATEGORY_ID = 1
 
 
 def rle(mask: np.ndarray) -> dict:
@@ -41,7 +41,7 @@ def coco_document(sequences: list[dict], read_mask: Callable[[str, int], np.ndar
             ids = read_mask(seq, frame) if visible else None
             for o in visible:
                 annotations.append({
-                    "id": len(annotations) + 1, "image_id": image_id, "category_id": CATEGORY_ID,
+                    "id": len(annotations) + 1, "image_id": image_id, "category_id": DRONE.coco,
                     "bbox": o["box"], "area": o["visible_pixels"], "iscrowd": 0,
                     "segmentation": rle(ids == o["id"]), "track_id": o["id"],
                     "distance": o["distance"], "truncation": o["truncation"], "occlusion": o["occlusion"],
@@ -51,5 +51,5 @@ def coco_document(sequences: list[dict], read_mask: Callable[[str, int], np.ndar
         "licenses": [],
         "images": images,
         "annotations": annotations,
-        "categories": [{"id": CATEGORY_ID, "name": "drone", "supercategory": "drone"}],
+        "categories": [{"id": c.coco, "name": c.name, "supercategory": c.name} for c in CLASSES],
     }

@@ -1,4 +1,5 @@
-"""Export every rendered sequence of a dataset root, then the files spanning all sequences (COCO, YOLO)."""
+"""Export every rendered sequence of a dataset root, then the files spanning all sequences (COCO, YOLO,
+the MOTChallenge seqmap)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from pathlib import Path
 from blendgen.conventions import frame_name
 from blendgen.export.coco import coco_document
 from blendgen.export.files import read_json, write_json
+from blendgen.export.mot import write_seqmap
 from blendgen.export.outputs import resolve_outputs
 from blendgen.export.sequence import export_sequence
 from blendgen.export.source import ExportError
@@ -30,9 +32,9 @@ def export_dataset(root: str | Path, outputs: dict | None = None,
 
 def write_annotations(root: str | Path, outputs: dict | None = None,
                       log: Callable[[str], None] = print) -> dict[str, list[str]]:
-    """``annotations/coco_instances.json`` and ``yolo/`` over the exported sequences (those with
-    ``training/objects/<seq>.json``) whose outputs ask for them. Returns the YOLO splits
-    ({"train": [...], "val": [...]})."""
+    """``annotations/coco_instances.json``, ``yolo/`` and the MOTChallenge seqmap over the exported
+    sequences (those with ``training/objects/<seq>.json``) whose outputs ask for them. Returns the YOLO
+    splits ({"train": [...], "val": [...]})."""
     root = Path(root)
     exported = []
     for metadata in sorted((root / "renders").glob("*/metadata.json")):
@@ -51,6 +53,9 @@ def write_annotations(root: str | Path, outputs: dict | None = None,
     if coco:
         write_json(root / "annotations" / "coco_instances.json", coco_document(coco, read_mask))
         log(f"COCO: {len(coco)} sequences -> {root / 'annotations' / 'coco_instances.json'}")
+    mot = [labels["sequence"] for labels, flags in exported if flags["mot"]]
+    if mot:
+        write_seqmap(root / "mot", mot)
     yolo = [labels for labels, flags in exported if flags["yolo"]]
     splits = {"train": [], "val": []}
     if yolo:

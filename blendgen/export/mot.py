@@ -1,21 +1,36 @@
-"""MOTChallenge ground truth: ``mot/<seq>/{gt/gt.txt, seqinfo.ini, img1/000001.png}``.
+"""MOTChallenge ground truth in TrackEval's default layout, with ``mot/`` as its GT_FOLDER:
+``mot/blendgen-train/<seq>/{gt/gt.txt, seqinfo.ini, img1/000001.png}`` and the seqmap
+``mot/seqmaps/blendgen-train.txt`` (BENCHMARK ``blendgen``, SPLIT_TO_EVAL ``train``: every sequence).
 
-Rows ``frame,id,left,top,w,h,1,1,visibility`` for visible drones only (class 1, the class MOT
-evaluators score by default); visibility = 1 - occlusion; boxes in pixel-edge coordinates.
+Rows ``frame,id,left,top,w,h,1,class,visibility`` for visible drones only: 1-based boxes
+(``conventions.one_based_box``), 1 = a box to evaluate, the MOT class of ``classes``,
+visibility = 1 - occlusion.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from blendgen.conventions import one_based_box
+from blendgen.export.classes import DRONE
 from blendgen.export.files import link_or_copy, write_text
+
+BENCHMARK, SPLIT = "blendgen", "train"
+
+
+def sequence_folder(mot_root: Path, sequence: str) -> Path:
+    return mot_root / f"{BENCHMARK}-{SPLIT}" / sequence
+
+
+def seqmap_path(mot_root: Path) -> Path:
+    return mot_root / "seqmaps" / f"{BENCHMARK}-{SPLIT}.txt"
 
 
 def gt_text(labels: dict) -> str:
     rows = sorted((o["frame"], o["id"], o) for o in labels["objects"] if o["box"] is not None)
     return "".join(
-        f"{frame},{drone},{b[0]},{b[1]},{b[2]},{b[3]},1,1,{1.0 - o['occlusion']:.6f}\n"
-        for frame, drone, o in rows for b in [o["box"]]
+        f"{frame},{drone},{b[0]},{b[1]},{b[2]},{b[3]},1,{DRONE.mot},{1.0 - o['occlusion']:.6f}\n"
+        for frame, drone, o in rows for b in [one_based_box(o["box"])]
     )
 
 
@@ -29,8 +44,13 @@ def seqinfo_text(labels: dict) -> str:
 
 
 def write_mot(directory: Path, labels: dict, images: list[Path]) -> None:
-    """Write one sequence into ``directory`` (mot/<seq>); ``images`` are the frames' clean images."""
+    """Write one sequence into ``directory`` (``sequence_folder``); ``images`` are its clean frames."""
     write_text(directory / "gt" / "gt.txt", gt_text(labels))
     write_text(directory / "seqinfo.ini", seqinfo_text(labels))
     for frame, image in enumerate(images, start=1):
         link_or_copy(image, directory / "img1" / f"{frame:06d}.png")
+
+
+def write_seqmap(mot_root: Path, sequences: list[str]) -> None:
+    """The seqmap naming the sequences (a ``name`` header, then one per line), as TrackEval reads it."""
+    write_text(seqmap_path(mot_root), "name\n" + "".join(f"{name}\n" for name in sequences))

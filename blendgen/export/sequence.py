@@ -21,7 +21,7 @@ from blendgen.export.files import place_rgb_png, write_npy, write_text
 from blendgen.export.final import final_jobs
 from blendgen.export.flow import known_flow
 from blendgen.export.localisation import localisation_csv
-from blendgen.export.mot import write_mot
+from blendgen.export.mot import sequence_folder, write_mot
 from blendgen.export.objects import frame_records, labels_document, labels_json
 from blendgen.export.occlusion import flow_occlusions, moved_depth, stereo_occlusions
 from blendgen.export.outputs import resolve_outputs
@@ -59,7 +59,7 @@ class _Layout:
         self.spring = SpringLayout(root, sequence)
         self.labels = root / "training" / "objects" / f"{sequence}.json"
         self.corridor = root / "training" / "corridor" / f"{sequence}.csv"
-        self.mot = root / "mot" / sequence
+        self.mot = sequence_folder(root / "mot", sequence)
         self.visdrone = root / "visdrone" / f"{sequence}.txt"
         self.localisation = root / "localisation" / f"{sequence}.csv"
 

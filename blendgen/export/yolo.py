@@ -3,6 +3,8 @@
 Splits are deterministic by sequence: in name order, counting back from the last sequence, every
 fifth one goes to ``val`` except the first sequence (about 20% val). A single sequence is all
 ``train`` and ``data.yaml``'s val then points at the training images; 2-6 sequences give one val.
+``data.yaml`` has no ``path:``: ultralytics then resolves train and val against the file's own folder,
+so the dataset root can be moved or copied (and the file is the same bytes wherever it is written).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from pathlib import Path
 import yaml
 
 from blendgen.conventions import frame_name
+from blendgen.export.classes import CLASSES, DRONE
 from blendgen.export.objects import objects_by_frame
 from blendgen.export.files import link_or_copy, write_text
 
@@ -25,22 +28,21 @@ def split_sequences(names: list[str]) -> dict[str, list[str]]:
 
 
 def label_text(objects: list[dict], width: int, height: int) -> str:
-    """``0 cx cy w h`` (normalised) per visible drone of one frame."""
+    """``class cx cy w h`` (normalised) per visible drone of one frame."""
     lines = []
     for o in objects:
         if o["box"] is not None:
             x, y, w, h = o["box"]
             cx, cy = (x + w / 2) / width, (y + h / 2) / height
-            lines.append(f"0 {cx:.6f} {cy:.6f} {w / width:.6f} {h / height:.6f}\n")
+            lines.append(f"{DRONE.yolo} {cx:.6f} {cy:.6f} {w / width:.6f} {h / height:.6f}\n")
     return "".join(lines)
 
 
-def data_yaml(directory: Path, has_val: bool) -> str:
+def data_yaml(has_val: bool) -> str:
     return yaml.safe_dump({
-        "path": str(directory.resolve()),
         "train": "images/train",
         "val": "images/val" if has_val else "images/train",
-        "names": {0: "drone"},
+        "names": {c.yolo: c.name for c in CLASSES},
     }, sort_keys=False)
 
 
@@ -65,5 +67,5 @@ def write_yolo(directory: Path, sequences: list[dict], images: dict[str, list[Pa
             for stale in sorted((directory / kind / split).glob("*")):
                 if stale not in written:
                     stale.unlink()
-    write_text(directory / "data.yaml", data_yaml(directory, bool(splits["val"])))
+    write_text(directory / "data.yaml", data_yaml(bool(splits["val"])))
     return splits
