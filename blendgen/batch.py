@@ -3,12 +3,14 @@
 Anywhere in a batch recipe a value may be ``{range: [lo, hi]}`` (uniform; integers when both bounds
 are integers) or ``{choice: [a, b, ...]}`` (one of the items, itself expanded). Sequence k gets its own
 generator, drawn from ``random.Random(seed)``, so a batch is reproducible for a seed and the first k
-sequences do not depend on the count. The concrete recipes are written to ``DIR/recipes/`` (paths made
-absolute, so they render from there), all validated before any is rendered into ``DIR``.
+sequences do not depend on the count. All are validated before anything is written (``blendgen validate``
+does the same); the concrete recipes are then written to ``DIR/recipes/`` (paths made absolute, so they
+render from there) and rendered into ``DIR``.
 """
 
 from __future__ import annotations
 
+import copy
 import os
 import random
 import re
@@ -17,7 +19,8 @@ from pathlib import Path
 import yaml
 
 from blendgen.atomic import atomic_write
-from blendgen.recipe import load_recipe, schema
+from blendgen.errors import UserError
+from blendgen.recipe import resolve_recipe, schema
 from blendgen.recipe.errors import RecipeError, short_repr
 from blendgen.recipe.validate import File, FileOr, List, Map, Variants, Vec
 from blendgen.recipe.yamlio import load_yaml
@@ -31,8 +34,19 @@ def _number(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def _draw(value, rng, path, fail):
-    """``value`` with every range and choice replaced by a draw from ``rng``."""
+def is_batch(data) -> bool:
+    """Whether recipe data holds a range or a choice anywhere: a batch recipe, not a sequence's."""
+    if isinstance(data, dict):
+        return (len(data) == 1 and next(iter(data)) in DRAWS) or any(map(is_batch, data.values()))
+    return isinstance(data, list) and any(map(is_batch, data))
+
+
+def _draw(value, rng, path, fail, lines, drawn_lines, at=()):
+    """``value`` with every range and choice replaced by a draw from ``rng``. ``path`` is where ``value``
+    is in the batch recipe, ``at`` where the draw goes in the concrete one; ``drawn_lines`` gets the batch
+    recipe's line (from ``lines``) of every concrete key path, for errors."""
+    if path in lines:
+        drawn_lines[at] = lines[path]
     if isinstance(value, dict) and len(value) == 1 and next(iter(value)) in DRAWS:
         (kind, arg), = value.items()
         if kind == "range":
@@ -43,11 +57,11 @@ def _draw(value, rng, path, fail):
         if not (isinstance(arg, list) and arg):
             raise fail(path + ("choice",), f"expected a non-empty list to choose from, got {arg!r}")
         index = rng.randrange(len(arg))
-        return _draw(arg[index], rng, path + ("choice", index), fail)
+        return _draw(arg[index], rng, path + ("choice", index), fail, lines, drawn_lines, at)
     if isinstance(value, dict):
-        return {k: _draw(v, rng, path + (k,), fail) for k, v in value.items()}
+        return {k: _draw(v, rng, path + (k,), fail, lines, drawn_lines, at + (k,)) for k, v in value.items()}
     if isinstance(value, list):
-        return [_draw(v, rng, path + (i,), fail) for i, v in enumerate(value)]
+        return [_draw(v, rng, path + (i,), fail, lines, drawn_lines, at + (i,)) for i, v in enumerate(value)]
     return value
 
 
@@ -66,8 +80,9 @@ def _absolute_paths(spec, value, base):
     return value
 
 
-def expand(batch_file, count: int, seed: int) -> list[dict]:
-    """The ``count`` concrete recipes (plain data) of the batch recipe ``batch_file``."""
+def _expansions(batch_file, count: int, seed: int) -> list[tuple[dict, dict]]:
+    """The ``count`` concrete recipes of the batch recipe ``batch_file``, each with its line map (concrete key
+    path -> line in ``batch_file``)."""
     data, lines = load_yaml(batch_file)
 
     def fail(path, message):
@@ -79,13 +94,36 @@ def expand(batch_file, count: int, seed: int) -> list[dict]:
         raise fail(("name",), f"expected a batch recipe: a mapping with a name: matching {BATCH_NAME} "
                    f"(sequences are named <name>_000, <name>_001, ...), got {short_repr(name)}")
     master, base = random.Random(seed), os.path.dirname(os.path.abspath(batch_file))
-    recipes = []
+    expansions = []
     for k in range(count):
         rng = random.Random(master.randrange(2**63))  # one draw per sequence: prefixes do not depend on count
-        recipe = _absolute_paths(schema.RECIPE, _draw(data, rng, (), fail), base)
+        drawn_lines = {}
+        recipe = _absolute_paths(schema.RECIPE, _draw(data, rng, (), fail, lines, drawn_lines), base)
         recipe.update(name=f"{data['name']}_{k:03d}", seed=rng.randrange(2**31))
-        recipes.append(recipe)
-    return recipes
+        expansions.append((recipe, drawn_lines))
+    return expansions
+
+
+def expand(batch_file, count: int, seed: int) -> list[dict]:
+    """The ``count`` concrete recipes (plain data) of the batch recipe ``batch_file``."""
+    return [recipe for recipe, _ in _expansions(batch_file, count, seed)]
+
+
+def resolve_batch(batch_file, count: int, seed: int, overrides=None) -> list[tuple[dict, dict]]:
+    """Every sequence of the batch as (concrete recipe, resolved recipe with ``overrides``), all validated:
+    otherwise a UserError with one line per invalid sequence, naming it."""
+    if not 1 <= count <= MAX_COUNT:
+        raise RecipeError(f"expected a count in [1, {MAX_COUNT}], got {count}", file=batch_file)
+    resolved, problems = [], []
+    for recipe, lines in _expansions(batch_file, count, seed):
+        try:
+            resolved.append((recipe, resolve_recipe(copy.deepcopy(recipe), batch_file, lines, overrides,
+                                                    note=f"sequence {recipe['name']} of seed {seed}")))
+        except RecipeError as error:
+            problems.append(str(error))
+    if problems:
+        raise UserError("\n".join(problems))
+    return resolved
 
 
 def write_recipes(recipes: list[dict], out_root) -> list[Path]:
@@ -101,13 +139,11 @@ def write_recipes(recipes: list[dict], out_root) -> list[Path]:
 
 
 def run_batch(batch_file, count: int, seed: int, out_root, overrides=None, options=None) -> int:
-    """Expand, write and validate every sequence, then render (and export) them all into ``out_root``
-    (blendgen.orchestrate.run with ``options``); returns the exit status."""
-    if not 1 <= count <= MAX_COUNT:
-        raise RecipeError(f"expected a count in [1, {MAX_COUNT}], got {count}", file=batch_file)
-    paths = write_recipes(expand(batch_file, count, seed), out_root)
-    recipes = [load_recipe(path, overrides) for path in paths]
-    print(f"blendgen: batch of {count} sequences (seed {seed}): recipes in {Path(out_root) / 'recipes'}")
-    from blendgen.orchestrate.runner import run
+    """Expand and validate every sequence, write their recipes, then render (and export) them all into
+    ``out_root`` (blendgen.orchestrate.run with ``options``); returns the exit status."""
+    sequences = resolve_batch(batch_file, count, seed, overrides)
+    from blendgen.orchestrate.runner import output_root, run
 
-    return run(recipes, out_root, options)
+    write_recipes([recipe for recipe, _ in sequences], output_root(out_root))
+    print(f"blendgen: batch of {count} sequences (seed {seed}): recipes in {Path(out_root) / 'recipes'}")
+    return run([resolved for _, resolved in sequences], out_root, options)

@@ -1,11 +1,65 @@
-"""``blendgen`` command line: validate, render, batch, export, stats, drone import."""
+"""The blendgen command line: validate, render, batch, export, stats, drone import."""
 
 from __future__ import annotations
 
 import argparse
 import re
 import sys
+import textwrap
 from pathlib import Path
+
+DESCRIPTION = ("Synthetic drone-perception datasets rendered with Blender Cycles: one YAML recipe per "
+               "sequence gives RGB (mono or stereo) with optical flow, depth, disparity, instance masks, "
+               "boxes, tracks and 3D positions, exported as MPI-Sintel, KITTI, COCO, YOLO, MOTChallenge, "
+               "VisDrone and Spring files.")
+
+EXAMPLES = {
+    "blendgen": """\
+examples:
+  blendgen validate recipes/demo.yaml             check a recipe; nothing is rendered or written
+  blendgen render recipes/demo.yaml -o out/demo   render it and export the dataset into out/demo
+  blendgen batch recipes/batch.yaml --count 20 --seed 1 -o out/batch
+  blendgen stats out/demo                         statistics report: out/demo/stats/report.html
+
+"blendgen COMMAND --help" shows a command's options; docs/recipe.md lists every recipe key.""",
+    "validate": """\
+examples:
+  blendgen validate recipes/demo.yaml
+  blendgen validate recipes/*.yaml
+  blendgen validate my.yaml --frames 4 --resolution 160x120 --samples 4
+  blendgen validate recipes/batch.yaml --count 20 --seed 1   the sequences that batch would render""",
+    "render": """\
+examples:
+  blendgen render recipes/demo.yaml -o out/demo
+  blendgen render my.yaml -o out/quick --frames 4 --resolution 160x120 --samples 4
+  blendgen render recipes/head_on.yaml recipes/orbit.yaml -o out/mix --workers 2
+  blendgen render my.yaml -o out/mine --cluster auto        on the Ray cluster of this machine
+
+The same command again resumes: it does only what is missing (docs/scaling.md).""",
+    "batch": """\
+examples:
+  blendgen batch recipes/batch.yaml --count 20 --seed 1 -o out/batch
+  blendgen batch recipes/batch.yaml --count 1000 -o /shared/big --cluster auto
+
+Every value written {range: [lo, hi]} or {choice: [a, b, ...]} is drawn anew for each sequence
+(docs/recipe.md, "Batches"); the concrete recipes go to DIR/recipes/.""",
+    "export": """\
+examples:
+  blendgen export out/demo     export again what out/demo/renders/ holds (e.g. rendered by Blender itself)""",
+    "stats": """\
+examples:
+  blendgen stats out/demo
+  blendgen stats out/mine --reference out/demo --reference /data/MPI-Sintel""",
+    "drone": """\
+examples:
+  blendgen drone import quad.glb -o drones/quad.blend""",
+    "import": """\
+examples:
+  blendgen drone import quad.glb -o drones/quad.blend
+  blendgen drone import x8.obj -o drones/x8.blend --name x8 --scale 0.001 --propellers "rotor*"
+
+Link the library from a recipe with library: drones/quad.blend and collection: quad.""",
+}
 
 
 def _resolution(text):
@@ -17,33 +71,47 @@ def _resolution(text):
 
 
 def render_overrides(args) -> dict:
-    """The quick-preview overrides given on a render command line."""
+    """The quick-preview overrides given on a command line."""
     names = {"frames": args.frames, "resolution": args.resolution, "samples": args.samples}
     return {key: value for key, value in names.items() if value is not None}
 
 
+def add_override_arguments(parser):
+    """The quick-preview overrides (validate, render, batch, and blendgen/blender/entry.py)."""
+    parser.add_argument("--frames", type=int, metavar="N", help="override the recipe's frame count")
+    parser.add_argument("--resolution", type=_resolution, metavar="WxH", help="override the resolution")
+    parser.add_argument("--samples", type=int, metavar="N", help="override the Cycles samples")
+
+
 def add_recipe_arguments(parser):
     """-o and the quick-preview overrides (also taken by blendgen/blender/entry.py)."""
-    parser.add_argument("-o", "--output", type=Path, required=True, help="dataset root to render into")
-    parser.add_argument("--frames", type=int, help="override the recipe's frame count")
-    parser.add_argument("--resolution", type=_resolution, help="override the resolution, WxH")
-    parser.add_argument("--samples", type=int, help="override the Cycles samples")
+    parser.add_argument("-o", "--output", type=Path, required=True, metavar="DIR", help="dataset root to render into")
+    add_override_arguments(parser)
 
 
 def _add_run_arguments(parser):
     add_recipe_arguments(parser)
     parser.add_argument("--no-export", action="store_true", help="only render the raw passes")
-    parser.add_argument("--workers", type=_positive, help="render processes at a time on this machine "
-                        "(default: one per GPU for GPU recipes, else 1)")
+    parser.add_argument("--workers", type=_positive, metavar="N", help="render processes at a time on this "
+                        "machine (default: one per GPU for GPU recipes, else 1)")
     parser.add_argument("--cluster", metavar="ADDRESS", help="run on Ray: 'ray' (a local Ray), 'auto' (the "
                         "cluster this machine belongs to), ray://HOST:PORT or a cluster address")
-    parser.add_argument("--cpus-per-unit", type=_positive, default=1, help="with --cluster: CPUs (Cycles "
-                        "threads) each render asks for (default 1)")
-    parser.add_argument("--chunk", type=_positive, help="frames per render unit (default: whole sequences)")
-    parser.add_argument("--retries", type=int, default=2, help="attempts after a unit crashes (default 2)")
+    parser.add_argument("--cpus-per-unit", type=_positive, default=1, metavar="N", help="with --cluster: CPUs "
+                        "(Cycles threads) each render asks for (default 1)")
+    parser.add_argument("--chunk", type=_positive, metavar="N", help="frames per render unit (default: whole "
+                        "sequences)")
+    parser.add_argument("--retries", type=int, default=2, metavar="N", help="attempts after a unit crashes "
+                        "(default 2)")
     parser.add_argument("--overwrite", action="store_true",
                         help="render sequences again that the output root holds from another recipe")
-    parser.add_argument("--verbose", action="store_true", help="show Blender's output (default: logs/)")
+    parser.add_argument("--verbose", action="store_true", help="show Blender's output (default: DIR/logs/)")
+
+
+def _add_batch_arguments(parser, count_required: bool):
+    parser.add_argument("--count", type=int, required=count_required, metavar="N",
+                        help="number of sequences" + ("" if count_required else " of a batch recipe (default 100)"))
+    parser.add_argument("--seed", type=int, default=0, metavar="S",
+                        help="batch seed: the same seed gives the same sequences (default 0)")
 
 
 def _positive(text):
@@ -64,20 +132,62 @@ def _run_options(args):
                    cpus_per_unit=args.cpus_per_unit)
 
 
-def _validate(args):
-    from blendgen.recipe import load_recipe
+def _load(path, overrides, count=None, seed=0) -> tuple[bool, list[dict]]:
+    """(whether it is a batch recipe, its resolved recipes): a recipe's one sequence, or with ``count`` a batch
+    recipe's sequences (without, a batch recipe is an error)."""
+    from blendgen.batch import is_batch, resolve_batch
+    from blendgen.recipe import RecipeError, resolve_recipe
+    from blendgen.recipe.yamlio import load_yaml
 
-    recipe = load_recipe(args.recipe)
-    print(f"{args.recipe}: ok ({recipe['frames']} frames, {len(recipe['drones'])} drones)")
-    return 0
+    data, lines = load_yaml(path)
+    if not is_batch(data):
+        return False, [resolve_recipe(data, path, lines, overrides)]
+    if count is None:
+        raise RecipeError("expected a sequence recipe, got a batch recipe (it has range: or choice: values): "
+                          f"render it with blendgen batch {path} --count N -o DIR", file=path)
+    return True, [resolved for _, resolved in resolve_batch(path, count, seed, overrides)]
+
+
+def _span(values) -> str:
+    low, high = min(values), max(values)
+    return f"{low}" if low == high else f"{low}-{high}"
+
+
+def _describe(recipes: list[dict]) -> str:
+    """e.g. '24 frames at 320x240, 16 samples, 3 drones, stereo'; ranges over a batch's sequences."""
+    width, height = (_span([r["resolution"][i] for r in recipes]) for i in (0, 1))
+    views = {"stereo" if r["camera"]["baseline"] else "mono" for r in recipes}
+    samples, drones = (_span(values) for values in ([r["render"]["samples"] for r in recipes],
+                                                    [len(r["drones"]) for r in recipes]))
+    return (f"{_span([r['frames'] for r in recipes])} frames at {width}x{height}, "
+            f"{samples} sample{'s' * (samples != '1')}, {drones} drone{'s' * (drones != '1')}, "
+            + " or ".join(sorted(views)))
+
+
+def _validate(args):
+    from blendgen.errors import UserError
+
+    status = 0
+    for path in args.recipe:
+        try:
+            batch, recipes = _load(path, render_overrides(args), 100 if args.count is None else args.count, args.seed)
+        except UserError as error:
+            _report(error)
+            status = 2
+            continue
+        if batch:
+            print(f"{path}: ok, a batch recipe: {recipes[0]['name']} to {recipes[-1]['name']} (--count "
+                  f"{len(recipes)} --seed {args.seed}) are all valid ({_describe(recipes)})")
+        else:
+            print(f"{path}: ok ({_describe(recipes)})")
+    return status
 
 
 def _render(args):
     from blendgen.orchestrate.runner import run
-    from blendgen.recipe import load_recipe
     from blendgen.recipe.errors import RecipeError
 
-    recipes = [load_recipe(path, render_overrides(args)) for path in args.recipe]
+    recipes = [_load(path, render_overrides(args))[1][0] for path in args.recipe]
     names = [recipe["name"] for recipe in recipes]
     for path, name in zip(args.recipe, names):
         if names.count(name) > 1:
@@ -95,9 +205,19 @@ def _batch(args):
 def _export(args):
     from blendgen.atomic import confine
     from blendgen.export import export_dataset
+    from blendgen.export.dataset import rendered_sequences
+    from blendgen.orchestrate.progress import Progress
+    from blendgen.orchestrate.units import Unit
 
     with confine(args.dataset):
-        export_dataset(args.dataset)
+        sequences = rendered_sequences(args.dataset)  # all checked before anything is written
+        units = {seq.name: Unit("export", seq.name) for seq in sequences}
+        progress = Progress({units[seq.name]: seq.frame_count for seq in sequences})
+        try:
+            export_dataset(args.dataset, log=progress.message, sequences=sequences,
+                           on_frame=lambda name, frame, seconds: progress.frame(units[name], frame, seconds))
+        finally:
+            progress.close()
     return 0
 
 
@@ -124,54 +244,95 @@ def _drone_import(args):
     return 0
 
 
-def build_parser():
-    parser = _Parser(prog="blendgen", description=__doc__)
-    commands = parser.add_subparsers(dest="command", required=True)
+def versions() -> str:
+    """blendgen's, bpy's and Python's versions (bpy's read from its package, without starting Blender)."""
+    from blendgen import __version__, bpy_version
 
-    validate = commands.add_parser("validate", help="check a recipe without rendering")
-    validate.add_argument("recipe", type=Path)
+    return (f"blendgen {__version__} (bpy {bpy_version() or 'not installed'}, "
+            f"Python {'.'.join(map(str, sys.version_info[:3]))})")
+
+
+class _Version(argparse.Action):
+    def __init__(self, option_strings, dest, **kw):
+        super().__init__(option_strings, dest, nargs=0, help="print the blendgen, bpy and Python versions")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(versions())
+        parser.exit()
+
+
+def build_parser():
+    def paragraph(text):
+        return textwrap.fill(text, 79, break_on_hyphens=False)
+
+    parser = _Parser(prog="blendgen", description=paragraph(DESCRIPTION), epilog=EXAMPLES["blendgen"])
+    parser.add_argument("--version", action=_Version)
+    commands = parser.add_subparsers(title="commands", dest="command", required=True, metavar="COMMAND")
+
+    def command(parent, name, summary, description=None):
+        description = paragraph(description or f"{summary[0].upper()}{summary[1:]}.")
+        return parent.add_parser(name, help=summary, description=description, epilog=EXAMPLES.get(name))
+
+    validate = command(commands, "validate", "check recipes fully without rendering or writing anything",
+                       "Check recipes fully, as render would, without rendering or writing anything. A batch "
+                       "recipe (range: or choice: values) is checked in every sequence that blendgen batch "
+                       "would draw for --count and --seed; each problem is one line.")
+    validate.add_argument("recipe", type=Path, nargs="+", metavar="RECIPE", help="YAML recipes or batch recipes")
+    add_override_arguments(validate)
+    _add_batch_arguments(validate, count_required=False)
     validate.set_defaults(run=_validate)
 
-    render = commands.add_parser("render", help="render recipes (then export the dataset)")
-    render.add_argument("recipe", type=Path, nargs="+", help="YAML recipes, one sequence each")
+    render = command(commands, "render", "render recipes into a dataset root, then export the dataset",
+                     "Render recipes (one sequence each) into a dataset root, then export the dataset. "
+                     "A live progress bar (a line per frame when not on a terminal) follows the work; "
+                     "Blender's own output goes to DIR/logs/.")
+    render.add_argument("recipe", type=Path, nargs="+", metavar="RECIPE", help="YAML recipes, one sequence each")
     _add_run_arguments(render)
     render.set_defaults(run=_render)
 
-    batch = commands.add_parser("batch", help="expand a recipe with ranges/choices into N sequences, render them")
-    batch.add_argument("recipe", type=Path, help="YAML batch recipe")
+    batch = command(commands, "batch", "draw N sequences from a batch recipe, render and export them")
+    batch.add_argument("recipe", type=Path, metavar="RECIPE", help="YAML batch recipe")
     _add_run_arguments(batch)
-    batch.add_argument("--count", type=int, required=True, help="number of sequences")
-    batch.add_argument("--seed", type=int, default=0, help="batch seed (same seed, same sequences)")
+    _add_batch_arguments(batch, count_required=True)
     batch.set_defaults(run=_batch)
 
-    export = commands.add_parser("export", help="(re-)export ground truth from rendered EXRs, without Blender")
-    export.add_argument("dataset", type=Path, help="dataset root holding renders/<seq>/")
+    export = command(commands, "export", "export the dataset again from its rendered EXRs (no Blender needed)")
+    export.add_argument("dataset", type=Path, metavar="DIR", help="dataset root holding renders/<sequence>/")
     export.set_defaults(run=_export)
 
-    stats = commands.add_parser("stats", help="MPI-Sintel-style statistics report")
+    stats = command(commands, "stats", "MPI-Sintel-style statistics report of a dataset")
     from blendgen.stats import add_arguments as add_stats_arguments
 
     add_stats_arguments(stats)
     stats.set_defaults(run=_stats)
 
-    drone = commands.add_parser("drone", help="drone model libraries").add_subparsers(dest="drone_command",
-                                                                                     required=True)
-    drone_import = drone.add_parser("import", help="turn a glTF/OBJ/STL file into a library .blend to link")
-    drone_import.add_argument("mesh", type=Path, help="a .gltf, .glb, .obj or .stl file")
-    drone_import.add_argument("-o", "--output", type=Path, required=True, help="library .blend to write")
+    drone = command(commands, "drone", "drone model libraries").add_subparsers(
+        title="commands", dest="drone_command", required=True, metavar="COMMAND")
+    drone_import = command(drone, "import", "turn a glTF, OBJ or STL drone into a library .blend to link")
+    drone_import.add_argument("mesh", type=Path, metavar="MESH", help="a .gltf, .glb, .obj or .stl file")
+    drone_import.add_argument("-o", "--output", type=Path, required=True, metavar="LIB", help="library .blend to write")
     drone_import.add_argument("--name", help="collection name (default: the file name)")
     drone_import.add_argument("--scale", type=float, default=1.0, help="metres per file unit (default 1)")
     drone_import.add_argument("--up", choices=["y", "z"], help="the file's up axis (default y for glTF, else z)")
-    drone_import.add_argument("--propellers", default="*prop*", help="glob on part names (default *prop*)")
+    drone_import.add_argument("--propellers", default="*prop*", metavar="GLOB",
+                              help="glob on part names (default *prop*)")
     drone_import.set_defaults(run=_drone_import)
     return parser
 
 
 class _Parser(argparse.ArgumentParser):
-    """Usage errors in one line (argparse prints the usage first)."""
+    """Usage errors in one line (argparse prints the usage first); descriptions and examples as written."""
+
+    def __init__(self, *args, **kw):
+        super().__init__(*args, formatter_class=argparse.RawDescriptionHelpFormatter, **kw)
 
     def error(self, message):
         self.exit(2, f"blendgen: error: {message} (see {self.prog} --help)\n")
+
+
+def _report(error) -> None:
+    for line in str(error).splitlines():  # one line per problem
+        print(f"blendgen: error: {line}", file=sys.stderr)
 
 
 def main(argv=None) -> int:
@@ -181,7 +342,7 @@ def main(argv=None) -> int:
     try:
         return args.run(args)
     except UserError as error:
-        print(f"blendgen: error: {error}", file=sys.stderr)
+        _report(error)
         return 2
     except OSError as error:  # a write failing (full disk, read-only file system) or a file vanishing
         where = f"{error.filename}: " if error.filename else ""

@@ -57,14 +57,16 @@ def test_bad_draws_are_one_line_errors(tmp_path, value, expected):
     assert re.fullmatch(r".*" + expected, str(info.value)), str(info.value)
 
 
-def test_every_sequence_is_validated_before_any_renders(tmp_path):
+def test_every_sequence_is_validated_before_anything_is_written(tmp_path):
     path = write_batch(tmp_path, {**BATCH, "camera": {**BATCH["camera"], "fov": {"range": [170, 200]}}})
-    result = blendgen("batch", path, "--count", "3", "-o", tmp_path / "out", check=False)
+    result = blendgen("batch", path, "--count", "6", "-o", tmp_path / "out", check=False)
     assert result.returncode == 2
-    (line,) = result.stderr.strip().splitlines()
-    assert re.fullmatch(r"blendgen: error: .*out/recipes/mix_00\d\.yaml:\d+: camera\.fov: expected a number in "
-                        r"\[1, 179\], got .*", line), line
-    assert not (tmp_path / "out" / "renders").exists()
+    bad = [r["name"] for r in expand(path, 6, seed=0) if r["camera"]["fov"] > 179]
+    assert 0 < len(bad) < 6
+    lines = result.stderr.strip().splitlines()  # one per invalid sequence, naming it
+    assert [re.fullmatch(r"blendgen: error: .*mix\.yaml:\d+: camera\.fov: expected a number in \[1, 179\], got "
+                         r"[\d.]+ \(sequence (mix_\d+) of seed 0\)", line)[1] for line in lines] == bad, lines
+    assert not (tmp_path / "out").exists()
 
 
 def dataset_files(root):

@@ -2,8 +2,10 @@
 
 import json
 import math
+import os
 import random
 import shutil
+import warnings
 from pathlib import Path
 
 import bpy
@@ -13,6 +15,7 @@ from blendgen.blender import drone_models, flight, metadata, propellers, render
 from blendgen.blender.cameras import add_observer
 from blendgen.blender.drones import add_drone
 from blendgen.blender.scenes import build_environment
+from blendgen.errors import BlendgenWarning
 from blendgen.formats.npz import write_npz
 
 LIBRARY_NAME = "drones.blend"
@@ -52,7 +55,24 @@ def build_scene(recipe, render_dir, library=None):
             propellers.spin(prop, spec["rpm"], recipe["fps"], direction, rng.uniform(0.0, 2.0 * math.pi))
         drones.append(drone)
     _remove_scripts()
+    _warn_missing_files()
     return scene, views, drones
+
+
+def _warn_missing_files():
+    """Say which files that user .blend files refer to are missing (Blender only mentions them in its output):
+    a missing image renders magenta, a missing library's objects are not there."""
+    for library in bpy.data.libraries:
+        if not os.path.isfile(bpy.path.abspath(library.filepath)):
+            warnings.warn(f"library {library.filepath} is missing: what the scene links from it is not there",
+                          BlendgenWarning)
+    for image in bpy.data.images:
+        if image.source in ("FILE", "SEQUENCE", "MOVIE") and image.packed_file is None:
+            path = bpy.path.abspath(image.filepath, library=image.library)
+            if not os.path.isfile(path):
+                source = f" (in {image.library.filepath})" if image.library else ""
+                warnings.warn(f"image {image.name!r}{source} is missing its file {path}: it renders magenta",
+                              BlendgenWarning)
 
 
 def _remove_scripts():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 from blendgen.conventions import frame_name
@@ -10,21 +11,29 @@ from blendgen.export.coco import coco_document
 from blendgen.export.files import read_json, write_json
 from blendgen.export.outputs import resolve_outputs
 from blendgen.export.sequence import export_sequence
-from blendgen.export.source import ExportError
+from blendgen.export.source import ExportError, RenderedSequence
 from blendgen.export.yolo import write_yolo
 from blendgen.formats.masks import read_mask16
 
 
-def export_dataset(root: str | Path, outputs: dict | None = None,
-                   log: Callable[[str], None] = print) -> dict[str, list[str]]:
-    """Export each ``root/renders/<seq>/`` (in name order), then the dataset-wide annotations
-    (write_annotations). ``outputs`` overrides flags of every sequence's recipe. Returns the YOLO splits."""
+def rendered_sequences(root: str | Path) -> list[RenderedSequence]:
+    """Every ``root/renders/<seq>/``, in name order, each checked as an export reads it (before anything is
+    written)."""
     root = Path(root)
     render_dirs = sorted(p.parent for p in (root / "renders").glob("*/metadata.json"))
     if not render_dirs:
         raise ExportError(f"{root / 'renders'}: no rendered sequences (expected <seq>/metadata.json)")
-    for render_dir in render_dirs:
-        export_sequence(render_dir, root, outputs, log)
+    return [RenderedSequence.load(render_dir) for render_dir in render_dirs]
+
+
+def export_dataset(root: str | Path, outputs: dict | None = None, log: Callable[[str], None] = print,
+                   sequences: list[RenderedSequence] | None = None,
+                   on_frame: Callable[[str, int, float], None] | None = None) -> dict[str, list[str]]:
+    """Export ``sequences`` (default: rendered_sequences(root)), then the dataset-wide annotations
+    (write_annotations). ``outputs`` overrides flags of every sequence's recipe; ``on_frame(sequence, frame,
+    seconds)`` follows progress. Returns the YOLO splits."""
+    for seq in rendered_sequences(root) if sequences is None else sequences:
+        export_sequence(seq, root, outputs, log, partial(on_frame, seq.name) if on_frame else None)
     return write_annotations(root, outputs, log)
 
 

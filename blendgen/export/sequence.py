@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -209,16 +210,18 @@ def _frame_jobs(out, seq, flags, index, current: _Frame, previous: _Frame | None
     return jobs
 
 
-def export_sequence(render_dir: str | Path, root: str | Path, outputs: dict | None = None,
-                    log: Callable[[str], None] = print) -> None:
-    """Export ``render_dir`` (a ``renders/<seq>/``) into the dataset at ``root``.
+def export_sequence(source: str | Path | RenderedSequence, root: str | Path, outputs: dict | None = None,
+                    log: Callable[[str], None] = print,
+                    on_frame: Callable[[int, float], None] | None = None) -> None:
+    """Export ``source`` (a ``renders/<seq>/`` folder, or the RenderedSequence loaded from one) into the
+    dataset at ``root``; ``on_frame(frame, seconds)`` follows progress, once each frame's files are written.
 
     ``outputs`` overrides some of the recipe's ``outputs`` flags (see blendgen.export.outputs). Removes
     what an earlier export of the sequence wrote, then writes the per-frame ``training/`` products, the
     canonical labels and the per-sequence annotation files (MOT, VisDrone, localisation); COCO and YOLO
     span all sequences (see blendgen.export.dataset.write_annotations).
     """
-    seq = RenderedSequence.load(render_dir)
+    seq = source if isinstance(source, RenderedSequence) else RenderedSequence.load(source)
     flags = resolve_outputs(seq.metadata, outputs)
     out = _Layout(Path(root), seq.name)
     remove_sequence_export(root, seq.name)
@@ -229,6 +232,15 @@ def export_sequence(render_dir: str | Path, root: str | Path, outputs: dict | No
     # while the main thread reads the next EXRs; a frame's writes are awaited after the next
     # frame's are submitted, so at most three frames of arrays are held (the previous, the current
     # and the next one, whose depths the occlusion tests read), super-resolved samples of two.
+    last = time.monotonic()
+
+    def written(frame):
+        nonlocal last
+        now = time.monotonic()
+        if on_frame is not None:
+            on_frame(frame, now - last)
+        last = now
+
     with ThreadPoolExecutor(max_workers=len(os.sched_getaffinity(0))) as pool:
         pending: list = []
         previous, current = None, _read_frame(seq, 0, flags)
@@ -241,10 +253,13 @@ def export_sequence(render_dir: str | Path, root: str | Path, outputs: dict | No
                                      meshes, seq.K("left"), width, height)
             for future in pending:
                 future.result()  # re-raises a failed write
+            if pending:
+                written(index)  # the previous frame's
             current.fine = None  # the jobs hold what they need of it
             pending, previous, current = submitted, current, following
         for future in pending:
             future.result()
+        written(seq.frame_count)
     if seq.supersample > 1:
         link_spring_tree(seq, out.spring, out.training)
     labels = labels_document(seq.name, width, height, seq.metadata["fps"], seq.frame_count, records)

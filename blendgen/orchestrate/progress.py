@@ -1,9 +1,11 @@
 """One progress view over every unit of a run, and the run log.
 
-On a terminal: a live tqdm bar of frames rendered / to render, with the per-frame time, the ETA
-(h:m:s), units done and failures; messages print above it. Elsewhere (a pipe, a CI log): one plain line
-per step. The run log, ``DIR/logs/run.jsonl``, records every unit's start, end (or failure), host,
-device, process id, attempt and seconds, one JSON object per line.
+Progress counts frames: each frame a render unit renders and each frame an export unit exports, as the
+workers report them. On a terminal: a live tqdm bar with frames rendered and exported, seconds per
+frame, units done and failed, and the ETA (h:m:s); messages print above it. Elsewhere (a pipe, a CI
+log): one plain line per frame with the same figures. The run log, ``DIR/logs/run.jsonl``, records
+every unit's start, end (or failure), host, device, process id, attempt and seconds, one JSON object
+per line.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ from tqdm import tqdm
 
 from blendgen.atomic import make_folder
 
+DONE = {"render": "rendered", "export": "exported"}
+
 
 def clock(seconds: float) -> str:
     seconds = int(round(seconds))
@@ -25,25 +29,58 @@ def clock(seconds: float) -> str:
 
 
 class Progress:
-    def __init__(self, frames: int, units: int, stream=None):
+    """``work``: the frames of each unit to run (a Unit: kind, name). A unit is done when all its frames
+    are; ``restart`` (a retry) and ``fail`` take back what a unit had counted."""
+
+    def __init__(self, work: dict, stream=None):
         self.stream = stream or sys.stderr
-        self.frames, self.units = frames, units
-        self.frames_done = self.units_done = self.failed = 0
-        self.recent: list[float] = []  # seconds of the last frames rendered
+        self.work = dict(work)
+        self.counted = dict.fromkeys(self.work, 0)
+        self.failed = 0
+        self.recent = {kind: [] for kind in DONE}  # seconds of the last frames of each kind
         self.started = time.monotonic()
-        self.bar = tqdm(total=frames, unit="frame", file=self.stream, dynamic_ncols=True,
-                        bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} frames [{elapsed}<{remaining}]{postfix}") \
-            if self.stream.isatty() else None
-        self._postfix()
+        self.bar = tqdm(total=self._total(), desc=self.summary(), file=self.stream, dynamic_ncols=True,
+                        mininterval=0.1, bar_format="{percentage:3.0f}%|{bar}| {desc}") \
+            if self.work and self.stream.isatty() else None
 
-    def _per_frame(self) -> float | None:
-        return sum(self.recent) / len(self.recent) if self.recent else None
+    def _total(self, kind=None) -> int:
+        return sum(n for u, n in self.work.items() if kind in (None, u.kind))
 
-    def _postfix(self):
+    def _done(self, kind=None) -> int:
+        return sum(n for u, n in self.counted.items() if kind in (None, u.kind))
+
+    def _per_frame(self, kind) -> float | None:
+        recent = self.recent[kind]
+        return sum(recent) / len(recent) if recent else None
+
+    def eta(self) -> float | None:
+        """Seconds left: the time so far, scaled by the work left over the work done, each frame weighed
+        by its kind's recent seconds per frame (a rendered frame costs more than an exported one; until a
+        kind has frames, as much as the other kind's)."""
+        known = [t for t in map(self._per_frame, DONE) if t is not None]
+        per = {kind: self._per_frame(kind) or (known[0] if known else 0.0) for kind in DONE}
+        done = sum(self._done(kind) * per[kind] for kind in DONE)
+        left = sum((self._total(kind) - self._done(kind)) * per[kind] for kind in DONE)
+        return (time.monotonic() - self.started) * left / done if done else None
+
+    def summary(self) -> str:
+        """e.g. ``rendered 12/24 (1.93 s/frame), exported 3/24 (0.31 s/frame), units 1/2, ETA 0:00:41``"""
+        parts = []
+        for kind, verb in DONE.items():
+            if self._total(kind):
+                per = self._per_frame(kind)
+                timed = f" ({per:.2f} s/frame)" if per else ""
+                parts.append(f"{verb} {self._done(kind)}/{self._total(kind)}{timed}")
+        units = sum(self.counted[u] == n for u, n in self.work.items())
+        parts.append(f"units {units}/{len(self.work)}" + (f", {self.failed} failed" if self.failed else ""))
+        eta = self.eta()
+        parts.append(f"ETA {clock(eta) if eta is not None else '-:--:--'}")
+        return ", ".join(parts)
+
+    def _show(self):
         if self.bar is not None:
-            per = self._per_frame()
-            self.bar.set_postfix_str(f"{per:.2f} s/frame, units {self.units_done}/{self.units}, "
-                                     f"{self.failed} failed" if per else f"units {self.units_done}/{self.units}")
+            self.bar.total, self.bar.n = self._total(), self._done()
+            self.bar.set_description_str(self.summary())  # redraws
 
     def message(self, text: str) -> None:
         if self.bar is not None:
@@ -52,21 +89,23 @@ class Progress:
             print(text, file=self.stream, flush=True)
 
     def frame(self, unit, frame: int, seconds: float) -> None:
-        self.frames_done += 1
-        self.recent = (self.recent + [seconds])[-20:]
+        self.counted[unit] += 1
+        self.recent[unit.kind] = (self.recent[unit.kind] + [seconds])[-20:]
         if self.bar is not None:
-            self.bar.update(1)
-            self._postfix()
-            return
-        elapsed = time.monotonic() - self.started
-        eta = elapsed / self.frames_done * (self.frames - self.frames_done)
-        self.message(f"{self.frames_done}/{self.frames} frames  {unit.name}: frame {frame}  "
-                     f"{seconds:.2f} s/frame  ETA {clock(eta)}")
+            self._show()
+        else:
+            self.message(f"{unit.name}: frame {frame} in {seconds:.2f} s; {self.summary()}")
 
-    def unit_finished(self, unit, ok: bool) -> None:
-        self.units_done += ok
-        self.failed += not ok
-        self._postfix()
+    def restart(self, unit) -> None:
+        """The unit runs again from its start."""
+        self.counted[unit] = 0
+        self._show()
+
+    def fail(self, unit) -> None:
+        """The unit failed for good: its frames leave the count."""
+        del self.work[unit], self.counted[unit]
+        self.failed += 1
+        self._show()
 
     def close(self) -> None:
         if self.bar is not None:

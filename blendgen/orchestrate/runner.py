@@ -4,7 +4,6 @@ annotations; stop cleanly on SIGINT/SIGTERM."""
 
 from __future__ import annotations
 
-import importlib.metadata
 import json
 import os
 import signal
@@ -12,7 +11,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from blendgen import __version__
+from blendgen import __version__, bpy_version
 from blendgen.atomic import confine, file_in_the_way, remove, remove_temporaries
 from blendgen.errors import UserError
 from blendgen.export.dataset import write_annotations
@@ -39,11 +38,11 @@ class Options:
 
 
 def blender_version() -> str:
-    """The bpy wheel's version (read without importing bpy: this process never starts Blender)."""
-    try:
-        return importlib.metadata.version("bpy")
-    except importlib.metadata.PackageNotFoundError:
-        raise UserError("the bpy wheel is not installed (pip install bpy)") from None
+    """The bpy wheel's version (this process never starts Blender)."""
+    version = bpy_version()
+    if version is None:
+        raise UserError("the bpy wheel is not installed (pip install bpy)")
+    return version
 
 
 class Run:
@@ -126,7 +125,8 @@ class Run:
         self.pending = [u for u in units if u.kind == "render" or not self.waiting[u.sequence]]
         self.blocked = [u for u in units if u not in self.pending]  # exports whose renders are still to come
         self.attempts, self.started, self.devices, self.running = {}, {}, {}, set()
-        self.progress = Progress(sum(u.frames for u in renders), len(units), self.progress_stream)
+        frames = {u: u.frames if u.kind == "render" else self.recipes[u.sequence]["frames"] for u in units}
+        self.progress = Progress(frames, self.progress_stream)
         if not units:
             self.progress.message(f"blendgen: {self.root}: every unit is done already")
         previous = {s: signal.signal(s, self._interrupt) for s in INTERRUPTED}
@@ -216,7 +216,6 @@ class Run:
                                       **self.made(unit.sequence), "files": file_sizes(self.root, expected)})
                 self.log.write(unit, "end", seconds=seconds, attempt=attempt)
                 progress.message(f"{unit.name}: done in {seconds:.1f} s on the {self.devices.get(unit)}")
-                progress.unit_finished(unit, True)
                 return "done"
             progress.message(f"blendgen: error: {unit.name} finished, but its files are not visible from this "
                              f"machine (e.g. {missing[0] if missing else 'none at all'}): the output root must be "
@@ -232,9 +231,10 @@ class Run:
         if retry:
             progress.message(f"blendgen: {unit.name} exited with status {status}; attempt {attempt + 1} "
                              f"(log: {log_path})")
+            progress.restart(unit)
             return "retry"
         progress.message(f"blendgen: {unit.name} failed (exit status {status}); log: {log_path}")
-        progress.unit_finished(unit, False)
+        progress.fail(unit)
         self.failed.append(unit.name)
         return "failed"
 

@@ -2,7 +2,7 @@
 spec (JSON) on stdin, runs it, and reports on stdout, one JSON event per line:
 
     {"event": "start", "host": ..., "pid": ...}
-    {"event": "frame", "frame": 3, "seconds": 1.9}        (render units, after each frame)
+    {"event": "frame", "frame": 3, "seconds": 1.9}        (after each frame rendered or exported)
     {"event": "warning", "message": "blendgen: warning: ..."}
     {"event": "done", "device": "CPU"}                   (exit status 0)
     {"event": "error", "message": "..."}                 (bad input: exit status 2, not worth a retry;
@@ -61,11 +61,15 @@ def events(process: subprocess.Popen):
 
 def _run(spec: dict, emit) -> str:
     """Run the unit; returns the device it ran on."""
+
+    def on_frame(frame, seconds):
+        emit("frame", frame=frame, seconds=round(seconds, 3))
+
     if spec["kind"] == "export":
         from blendgen.export.sequence import export_sequence
 
         root = spec["root"]
-        export_sequence(os.path.join(root, "renders", spec["sequence"]), root)
+        export_sequence(os.path.join(root, "renders", spec["sequence"]), root, on_frame=on_frame)
         return "CPU"
     import bpy
 
@@ -79,7 +83,7 @@ def _run(spec: dict, emit) -> str:
                         "started: every node needs the same bpy")
     first, last = spec["frames"]
     render_sequence(spec["recipe"], spec["root"], frames=(first, last), setup=first == 1, threads=spec["threads"],
-                    on_frame=lambda frame, seconds: emit("frame", frame=frame, seconds=round(seconds, 3)))
+                    on_frame=on_frame)
     return device_name(bpy.context.scene)
 
 

@@ -19,7 +19,7 @@ from .errors import RecipeError
 from .validate import Context, check
 from .yamlio import load_yaml
 
-__all__ = ["RecipeError", "load_recipe"]
+__all__ = ["RecipeError", "load_recipe", "resolve_recipe"]
 
 
 def load_recipe(path, overrides: dict | None = None) -> dict:
@@ -32,15 +32,24 @@ def load_recipe(path, overrides: dict | None = None) -> dict:
     """
     file = os.fspath(path)
     data, lines = load_yaml(file)
+    return resolve_recipe(data, file, lines, overrides)
+
+
+def resolve_recipe(data, file, lines: dict, overrides: dict | None = None, note: str | None = None) -> dict:
+    """Validate and resolve recipe ``data`` read from ``file`` (``lines``: key path -> line, for errors;
+    relative paths are relative to the file's folder) with ``overrides`` as in load_recipe; ``note`` is
+    added to every error (e.g. which sequence of a batch it is)."""
+    file = os.fspath(file)
     if overrides:
         given = {k: (list(v) if isinstance(v, tuple) else v) for k, v in dict(overrides).items()
                  if v is not None}
         check(schema.OVERRIDES, given, ("overrides",), Context(file, {}, os.getcwd()))
         if isinstance(data, dict):
             for key, value in given.items():
-                if key == "samples" and isinstance(data.get("render", {}), dict):
-                    data["render"] = {**data.get("render", {}), "samples": value}
-                elif key != "samples":
+                render = data.get("render")
+                if key != "samples":
                     data[key] = value
-    ctx = Context(file, lines, os.path.dirname(os.path.abspath(file)), load_yaml)
+                elif render is None or isinstance(render, dict):  # else validation names render
+                    data["render"] = {**(render or {}), "samples": value}
+    ctx = Context(file, lines, os.path.dirname(os.path.abspath(file)), load_yaml, note)
     return check(schema.RECIPE, data, (), ctx)

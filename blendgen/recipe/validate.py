@@ -1,10 +1,11 @@
 """A small declarative validation engine: specs check a value and return the resolved value.
 
-A spec knows its type, range or choices, whether it is required, its default and whether an
-explicit ``null`` is allowed. :class:`Map` adds unknown keys (with did-you-mean), mutually
-exclusive keys, keys that need each other, "one of these is required", and an optional
-``finish(out, given, path, ctx)`` hook for cross-field resolution. The first error raises a
-one-line :class:`RecipeError` naming file, line and key path.
+A spec knows its type, range or choices, whether it is required, its default and whether ``null``
+is a value of its own (``nullable``, e.g. a stereo baseline: null is mono). Elsewhere a key written
+as ``null`` (or with no value) is a key not written: it gets its default. :class:`Map` adds unknown
+keys (with did-you-mean), mutually exclusive keys, keys that need each other, "one of these is
+required", and an optional ``finish(out, given, path, ctx)`` hook for cross-field resolution. The
+first error raises a one-line :class:`RecipeError` naming file, line and key path.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ class Context:
         """Validate another YAML file (e.g. a trajectory) against ``spec``; errors point into it
         and mention where it was referenced from."""
         here = f"referenced from {self.file}" + (f":{self.line(via)}" if self.line(via) else "")
-        here += f" {format_path(via)}"
+        here += f" {format_path(via)}" + (f"; {self.note}" if self.note else "")
         try:
             data, lines = self.load_yaml(abs_path)
         except RecipeError as e:
@@ -277,14 +278,20 @@ class List(Spec):
         return out
 
 
+def _unset(spec, value) -> bool:
+    """Whether a key written with ``value`` counts as not written (null where null is not a value)."""
+    return value is None and not spec.nullable and not spec.required
+
+
 class Map(Spec):
     """A mapping with known ``fields`` (name -> spec, in output order).
 
     ``exclusive``: pairs of keys that cannot both be given. ``one_of``: groups of which exactly
     one must be given. ``requires``: key -> other key that must be given with it.
     ``finish(out, given, path, ctx)``: called with the resolved dict and the set of keys given.
-    Missing keys get their default, resolved through the field's spec (a Map with default {}
-    fills in its own defaults); a missing key whose default is None resolves to None.
+    Missing keys, and those written as null where null is not a value of theirs, get their default,
+    resolved through the field's spec (a Map with default {} fills in its own defaults); a missing key
+    whose default is None resolves to None.
     """
 
     def __init__(self, fields: dict, *, exclusive=(), one_of=(), requires=None, finish=None,
@@ -308,6 +315,7 @@ class Map(Spec):
                 hint = f"did you mean {close[0]!r}?" if close else \
                     "expected one of " + ", ".join(self.fields)
                 raise ctx.fail(path + (key,), f"unknown key {key!r} ({hint})")
+        value = {k: v for k, v in value.items() if not _unset(self.fields[k], v)}
         for a, b in self.exclusive:
             if a in value and b in value:
                 later = b if (ctx.line(path + (b,)) or 0) >= (ctx.line(path + (a,)) or 0) else a
@@ -349,7 +357,8 @@ class Variants(Spec):
     def check(self, value, path, ctx):
         if not isinstance(value, dict):
             raise ctx.expected(path, self.expected(), value)
-        choice = check(Str(choices=list(self.variants)), value.get(self.key, self.fallback),
+        written = value.get(self.key)
+        choice = check(Str(choices=list(self.variants)), self.fallback if written is None else written,
                        path + (self.key,), ctx)
         spec = self.variants[choice]
         for key in value:
