@@ -8,10 +8,9 @@ import numpy as np
 from blendgen import conventions
 
 
-def predicted_flow(seq, depth, objects, index, to_index, scale=1):
-    """Flow (h,w,2) in standard-resolution px from frame ``index`` to ``to_index`` (0-based) of samples
-    on the grid ``scale`` times finer than the image."""
-    K = conventions.supersampled_intrinsics(seq.K("left"), scale)
+def _moved_points(seq, depth, objects, index, to_index, K):
+    """Each sample's surface point moved to frame ``to_index``, in that frame's camera coordinates (n,3),
+    with the sample rays (n,3) and which depths are finite (n,)."""
     h, w = depth.shape
     pose_t, pose_s = seq.camera_pose(index), seq.camera_pose(to_index)
     rays = conventions.pixel_rays(K, w, h).reshape(-1, 3)
@@ -22,11 +21,27 @@ def predicted_flow(seq, depth, objects, index, to_index, scale=1):
     for number, motion in seq.object_motions(index, to_index).items():
         mine = flat == number
         world[mine] = world[mine] @ motion[:3, :3].T + motion[:3, 3]
-    seen = conventions.world_to_camera(pose_s, world)
+    return conventions.world_to_camera(pose_s, world), rays, finite
+
+
+def predicted_flow(seq, depth, objects, index, to_index, scale=1):
+    """Flow (h,w,2) in standard-resolution px from frame ``index`` to ``to_index`` (0-based) of samples
+    on the grid ``scale`` times finer than the image."""
+    K = conventions.supersampled_intrinsics(seq.K("left"), scale)
+    h, w = depth.shape
+    seen, rays, finite = _moved_points(seq, depth, objects, index, to_index, K)
+    pose_t, pose_s = seq.camera_pose(index), seq.camera_pose(to_index)
     directions = (rays @ pose_t[:3, :3].T) @ pose_s[:3, :3]  # background: rotation only
     seen[~finite] = directions[~finite]
     grid = np.stack(np.meshgrid(np.arange(w), np.arange(h)), -1)
     return (conventions.project(K, seen).reshape(h, w, 2) - grid) / scale
+
+
+def predicted_depth(seq, depth, objects, index, to_index):
+    """Planar depth (H,W) in the camera of frame ``to_index`` of each pixel's moved surface point (inf for
+    the background; <= 0 behind that camera)."""
+    seen, _, finite = _moved_points(seq, depth, objects, index, to_index, seq.K("left"))
+    return np.where(finite, seen[:, 2], np.inf).reshape(depth.shape)
 
 
 def box_rectangle(seq, frame_index, drone_id, size):

@@ -69,7 +69,7 @@ def test_demo_resolves():
                            "persistent_data": True, "view_transform": "Standard", "exposure": 0,
                            "film_transparent": False,
                            "final": {"enabled": False, "shutter": 0.5, "noise": 0, "exposure_jitter": 0}}
-    assert all(r["outputs"].values()) and len(r["outputs"]) == 12  # stereo: disparity too
+    assert all(r["outputs"].values()) and len(r["outputs"]) == 13  # stereo: disparity too
     models = [d["model"] for d in r["drones"]]
     assert sorted(models) == ["large_quad", "micro_quad", "micro_quad"]
     colors = [tuple(d["color"]) for d in r["drones"]]

@@ -1,4 +1,5 @@
-"""Export every rendered sequence of a dataset root, then the files spanning all sequences (COCO, YOLO)."""
+"""Export every rendered sequence of a dataset root, then the files spanning all sequences (COCO, YOLO,
+torchvision's layouts)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,8 @@ from blendgen.export.coco import coco_document
 from blendgen.export.files import read_json, write_json
 from blendgen.export.outputs import resolve_outputs
 from blendgen.export.sequence import export_sequence
-from blendgen.export.source import ExportError
+from blendgen.export.source import ExportError, RenderedSequence
+from blendgen.export.torchvision_layout import write_torchvision
 from blendgen.export.yolo import write_yolo
 from blendgen.formats.masks import read_mask16
 
@@ -30,15 +32,18 @@ def export_dataset(root: str | Path, outputs: dict | None = None,
 
 def write_annotations(root: str | Path, outputs: dict | None = None,
                       log: Callable[[str], None] = print) -> dict[str, list[str]]:
-    """``annotations/coco_instances.json`` and ``yolo/`` over the exported sequences (those with
-    ``training/objects/<seq>.json``) whose outputs ask for them. Returns the YOLO splits
+    """``annotations/coco_instances.json``, ``yolo/`` and ``torchvision/`` over the exported sequences
+    (those with ``training/objects/<seq>.json``) whose outputs ask for them. Returns the YOLO splits
     ({"train": [...], "val": [...]})."""
     root = Path(root)
-    exported = []
-    for metadata in sorted((root / "renders").glob("*/metadata.json")):
-        labels = root / "training" / "objects" / f"{metadata.parent.name}.json"
+    exported, rendered = [], []
+    for metadata_path in sorted((root / "renders").glob("*/metadata.json")):
+        labels = root / "training" / "objects" / f"{metadata_path.parent.name}.json"
         if labels.is_file():
-            exported.append((read_json(labels), resolve_outputs(read_json(metadata), outputs)))
+            metadata = read_json(metadata_path)
+            flags = resolve_outputs(metadata, outputs)
+            exported.append((read_json(labels), flags))
+            rendered.append((RenderedSequence(metadata_path.parent, metadata), flags))
 
     def clean_images(labels):
         clean = root / "training" / "clean" / labels["sequence"]
@@ -56,4 +61,5 @@ def write_annotations(root: str | Path, outputs: dict | None = None,
     if yolo:
         splits = write_yolo(root / "yolo", yolo, {labels["sequence"]: clean_images(labels) for labels in yolo})
         log(f"YOLO: train {splits['train']}, val {splits['val']}")
+    write_torchvision(root, rendered, log)
     return splits

@@ -67,8 +67,8 @@ class _Layout:
         return self.root / "training" / product / self.sequence / f"{frame_name(frame)}{suffix}"
 
     def existing(self) -> list[Path]:
-        """Every file and folder (or link) of this sequence's export that exists (COCO and YOLO span the
-        dataset)."""
+        """Every file and folder (or link) of this sequence's export that exists (COCO, YOLO and torchvision/
+        span the dataset)."""
         folders = [p for p in (self.root / "training").glob(f"*/{self.sequence}") if p.is_dir() or p.is_symlink()]
         files = [self.labels, self.corridor, self.mot, self.visdrone, self.localisation, self.spring.folder]
         return sorted(folders) + [p for p in files if p.exists() or p.is_symlink()]
@@ -105,15 +105,46 @@ def _write_invalid(path: Path, forward: np.ndarray) -> None:
     write_mask8(path, ~known_flow(forward))
 
 
-def _write_flow_occlusions(unmatched_path: Path, out_of_frame_path: Path, flow: np.ndarray, frame: _Frame,
-                           other: _Frame, seq: RenderedSequence, index: int, to_index: int) -> None:
-    """Pixels not seen at ``to_index`` (occluded or out of frame), and those out of frame alone."""
+def _moved_depth(seq: RenderedSequence, frame: _Frame, index: int, to_index: int) -> np.ndarray:
+    """Depth at ``to_index`` of the frame's surface points, moved with their parts (occlusion.moved_depth)."""
     here = frame.left
-    z = moved_depth(here.depth, here.objects, seq.K("left"), seq.camera_pose(index), seq.camera_pose(to_index),
-                    seq.object_motions(index, to_index))
-    occluded, out_of_frame = flow_occlusions(flow, z, other.left.depth)
+    return moved_depth(here.depth, here.objects, seq.K("left"), seq.camera_pose(index), seq.camera_pose(to_index),
+                       seq.object_motions(index, to_index))
+
+
+def _write_flow_occlusions(unmatched_path: Path, out_of_frame_path: Path, flow: np.ndarray, z_there: np.ndarray,
+                           other: _Frame) -> np.ndarray:
+    """Pixels not seen in the ``other`` frame (occluded or out of frame), and those out of frame alone;
+    returns the former."""
+    occluded, out_of_frame = flow_occlusions(flow, z_there, other.left.depth)
     write_mask8(unmatched_path, occluded | out_of_frame)
     write_mask8(out_of_frame_path, out_of_frame)
+    return occluded | out_of_frame
+
+
+def _write_backward_occlusions(out: _Layout, seq: RenderedSequence, index: int, frame: _Frame,
+                               previous: _Frame) -> None:
+    _write_flow_occlusions(out.training("occlusions_backward", index + 1, ".png"),
+                           out.training("outofframe_flow_backward", index + 1, ".png"), frame.left.backward,
+                           _moved_depth(seq, frame, index, index - 1), previous)
+
+
+def _write_forward_geometry(out: _Layout, seq: RenderedSequence, flags: dict, index: int, frame: _Frame,
+                            following: _Frame) -> None:
+    """What the frame's surface points moved to the next frame give (one moved_depth for all): the forward
+    flow's occlusion masks and KITTI's flow_noc (flow valid where seen at t+1), and KITTI's disp_occ_1,
+    the disparity at t+1 of each pixel's point at its frame-t position (stereo)."""
+    number = index + 1
+    z = _moved_depth(seq, frame, index, index + 1)
+    if flags["flow"]:
+        forward = frame.left.forward
+        unseen = _write_flow_occlusions(out.training("occlusions", number, ".png"),
+                                        out.training("outofframe_flow", number, ".png"), forward, z, following)
+        write_kitti_flow(out.training("flow_kitti_noc", number, ".png"), forward, ~unseen)
+    if seq.stereo and flags["disparity"]:
+        # 0 (invalid) on the sky and for points behind the next camera
+        next_disparity = ground_truth_disparity(z, seq.K("left"), seq.metadata["baseline"])
+        write_kitti_disparity(out.training("disparities_kitti_next", number, ".png"), next_disparity)
 
 
 def _write_stereo_occlusions(out: _Layout, frame_number: int, frame: _Frame, K: np.ndarray, baseline: float) -> None:
@@ -159,9 +190,7 @@ def _flow_jobs(out: _Layout, seq: RenderedSequence, flags: dict, index: int, cur
     if previous is not None and flags["backward_flow"]:  # the first frame has no backward flow
         jobs += [
             partial(write_flo, out.training("flow_backward", frame, ".flo"), backward),
-            partial(_write_flow_occlusions, out.training("occlusions_backward", frame, ".png"),
-                    out.training("outofframe_flow_backward", frame, ".png"), backward, current, previous,
-                    seq, index, index - 1),
+            partial(_write_backward_occlusions, out, seq, index, current, previous),
         ]
     if following is not None:  # the last frame has no forward flow
         jobs += [
@@ -169,9 +198,6 @@ def _flow_jobs(out: _Layout, seq: RenderedSequence, flags: dict, index: int, cur
             partial(write_flow_viz, out.training("flow_viz", frame, ".png"), forward),
             partial(write_kitti_flow, out.training("flow_kitti", frame, ".png"), forward),  # valid = finite
             partial(_write_invalid, out.training("invalid", frame, ".png"), forward),
-            partial(_write_flow_occlusions, out.training("occlusions", frame, ".png"),
-                    out.training("outofframe_flow", frame, ".png"), forward, current, following,
-                    seq, index, index + 1),
         ]
     return jobs
 
@@ -197,6 +223,8 @@ def _frame_jobs(out, seq, flags, index, current: _Frame, previous: _Frame | None
     if seq.stereo and flags["disparity"]:
         jobs += [partial(_write_true_disparities, out, frame, current.left.depth, K, baseline),
                  partial(_write_stereo_occlusions, out, frame, current, K, baseline)]
+    if following is not None and (flags["flow"] or seq.stereo and flags["disparity"]):
+        jobs.append(partial(_write_forward_geometry, out, seq, flags, index, current, following))
     if seq.stereo and flags["stereo_matching"]:
         jobs.append(partial(_write_matched_disparity, out.training("disparities_sgbm", frame, ".pfm"),
                             seq.png("left", frame), seq.png("right", frame), current.left.depth, K, baseline))
@@ -216,7 +244,7 @@ def export_sequence(render_dir: str | Path, root: str | Path, outputs: dict | No
     ``outputs`` overrides some of the recipe's ``outputs`` flags (see blendgen.export.outputs). Removes
     what an earlier export of the sequence wrote, then writes the per-frame ``training/`` products, the
     canonical labels and the per-sequence annotation files (MOT, VisDrone, localisation); COCO and YOLO
-    span all sequences (see blendgen.export.dataset.write_annotations).
+    span all sequences, as do torchvision's layouts (see blendgen.export.dataset.write_annotations).
     """
     seq = RenderedSequence.load(render_dir)
     flags = resolve_outputs(seq.metadata, outputs)

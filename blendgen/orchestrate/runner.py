@@ -193,13 +193,14 @@ class Run:
                         self.pending.insert(0, export)  # exports overlap the other sequences' renders
 
     def annotate(self) -> None:
-        """The dataset-wide COCO and YOLO files, unless those on disk cover the exported sequences already."""
+        """The dataset-wide COCO, YOLO and torchvision files, unless those on disk cover the exported sequences
+        already."""
         covers = {"covers": self.manifest.exported()}
         if self.manifest.done(ANNOTATIONS, covers):
             return
         write_annotations(self.root, log=lambda message: None)
-        files = [p for p in [self.root / "annotations" / "coco_instances.json", *(self.root / "yolo").rglob("*")]
-                 if p.is_file()]
+        files = [p for p in [self.root / "annotations" / "coco_instances.json", *(self.root / "yolo").rglob("*"),
+                             *(self.root / "torchvision").rglob("*")] if p.is_file()]
         self.manifest.record({"kind": ANNOTATIONS[0], "sequence": ANNOTATIONS[1], **covers,
                               "files": file_sizes(self.root, files)})
 
