@@ -15,7 +15,11 @@ camera:
   rotation: [90, 0, 0]                  # level, looking along +y
 drones:
   - name: target
-    model: {choice: [micro_quad, large_quad]}
+    model: {choice: [micro_quad, large_quad, racer_250, camera_quad, random]}  # the drone family
+    design:                             # drawn design keys override the model's
+      blades: {choice: [2, 3]}
+      landing_gear: {choice: [none, legs, skids]}
+      leds: {choice: [true, false]}
     color: {choice: [[0.85, 0.1, 0.1], [0.1, 0.3, 0.9], [0.9, 0.75, 0.1], [0.15, 0.15, 0.15]]}
     flight:
       encounter:

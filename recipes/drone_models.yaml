@@ -1,5 +1,5 @@
-# The four built-in drone models side by side, each with another body finish. Keys: README.md,
-# "Recipe reference" and "Drone models".
+# The four original presets of the drone family side by side, each with another body finish. Keys:
+# docs/recipe.md, "Drone models"; recipes/drone_family.yaml shows the other presets.
 name: drone_models
 seed: 11
 fps: 24

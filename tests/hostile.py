@@ -116,6 +116,10 @@ TEMPLATES = [
     {**BASE, "drones": [{"name": "a", "flight": {"csv": "f.csv"}}]},
     {**BASE, "drones": [{"name": "a", "flight": {"path": "t.yaml", "offset": [0, 1, 0]}}]},
     {**BASE, "drones": [{"name": "a", "library": "lib.blend", "collection": "c", "flight": FLIGHT}]},
+    {**BASE, "drones": [{"name": "a", "model": "hexacopter", "design": {"frame": "h", "prop_diameter": 0.15},
+                         "attitude": "dynamic", "max_tilt": 30, "attitude_jitter": 1, "flight": {**FLIGHT, "yaw": 90}},
+                        {"name": "b", "model": "random", "design": {"rotors": 8}, "flight": FLIGHT},
+                        {"name": "c", "model": "fixed_wing", "design": {"wingspan": 2.0}, "flight": FLIGHT}]},
     {**BASE, "render": {"samples": 2, "final": {"enabled": True, "noise": 2}}, "ground_truth": {"supersample": 2},
      "outputs": {"radial_depth": True}},
 ]

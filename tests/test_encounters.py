@@ -101,12 +101,17 @@ def test_altitude_change_shows_in_camera_y(static_observer):
     assert world_z[-1] - world_z[0] == pytest.approx(1.2, abs=1e-3)
 
 
+def heading(nose):
+    """The horizontal direction of a (tilted) nose."""
+    return nose[:2] / np.linalg.norm(nose[:2])
+
+
 @pytest.mark.render
 def test_hover_jitters_around_its_place_facing_the_observer(static_observer):
     p = track(static_observer, 3, "world")
     assert np.abs(p - [0, 3, 1.5]).max() <= 0.05 + 1e-6 and np.ptp(p, axis=0).max() > 1e-3
     nose = np.array(static_observer["frames"][0]["drones"][3]["world_from_body"])[:3, 1]
-    assert nose == pytest.approx([0, -1, 0], abs=1e-6)
+    assert heading(nose) == pytest.approx([0, -1], abs=1e-6)  # its nose tilts with the wobble (attitude)
 
 
 @pytest.mark.render
@@ -126,7 +131,7 @@ def test_csv_path_is_reproduced_within_1_cm(static_observer):
         expected, yaw = csv_position(frame["time"])
         assert np.linalg.norm(world[k] - expected) < 0.01
         nose = np.array(frame["drones"][6]["world_from_body"])[:3, 1]
-        assert nose == pytest.approx([-math.sin(math.radians(yaw)), math.cos(math.radians(yaw)), 0], abs=1e-3)
+        assert heading(nose) == pytest.approx([-math.sin(math.radians(yaw)), math.cos(math.radians(yaw))], abs=1e-3)
 
 
 @pytest.mark.render

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import bpy
 
-from blendgen.blender.drone_models import SPIN_PROPERTY, set_material
+from blendgen.blender.drone_models import SPIN_PROPERTY, set_accent, set_material
 from blendgen.errors import UserError
 
 
@@ -75,6 +75,7 @@ def add_drone(scene, spec, drone_id, first_index, library_path, collection_name,
         obj.pass_index = 0
         obj.color = colour
         set_material(obj, spec["material"])
+        set_accent(obj, spec["accent"])
         if obj.parent is None:
             obj.parent = root
         if obj.type == "MESH":

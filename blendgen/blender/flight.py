@@ -2,14 +2,19 @@
 
 The constraint uses a fixed location on the path (``use_fixed_location``), so the keyed offset factor is
 the share of the path's arc length travelled; constant speed is a linear key pair, an eased flight a
-Bezier one, and a speed profile (encounters, recorded flights) one linear key per frame.
+Bezier one, and a speed profile (encounters, recorded flights) one linear key per frame. A level flyer
+follows the curve's direction (or a keyed yaw); ``orient`` keys a dynamic attitude instead, frame by
+frame, from the motion as Blender evaluates it (blendgen.blender.attitude).
 """
 
 import math
+from dataclasses import dataclass
 
 import bpy
 import numpy as np
+from mathutils import Matrix
 
+from blendgen.blender import attitude
 from blendgen.blender.compat import fcurves
 from blendgen.blender.drones import SceneError
 
@@ -74,9 +79,10 @@ def _offset_factors(obj, path_obj, flight, fps, frame_count):
     return {1: start, frame_count: end}
 
 
-def fly(obj, path_obj, flight, fps, frame_count, forward_axis="FORWARD_Y", up_axis="UP_Z"):
+def fly(obj, path_obj, flight, fps, frame_count, forward_axis="FORWARD_Y", up_axis="UP_Z", turn=True):
     """Constrain ``obj`` to ``path_obj`` and key its offset factor for frames 1..frame_count; with a
-    per-frame ``yaw``, key its Z rotation instead of following the curve's direction."""
+    per-frame ``yaw``, key its Z rotation (``turn``; else ``orient`` keys it) instead of following the
+    curve's direction."""
     constraint = obj.constraints.new("FOLLOW_PATH")
     constraint.target = path_obj
     constraint.use_fixed_location = True
@@ -86,7 +92,7 @@ def fly(obj, path_obj, flight, fps, frame_count, forward_axis="FORWARD_Y", up_ax
     for frame, value in _offset_factors(obj, path_obj, flight, fps, frame_count).items():
         constraint.offset_factor = value
         constraint.keyframe_insert("offset_factor", frame=frame)
-    for frame, yaw in enumerate(flight["yaw"] or (), start=1):
+    for frame, yaw in enumerate(flight["yaw"] if turn and flight["yaw"] else (), start=1):
         obj.rotation_euler.z = math.radians(yaw)
         obj.keyframe_insert("rotation_euler", index=2, frame=frame)
     interpolation = "BEZIER" if flight["easing"] == "ease_in_out" else "LINEAR"
@@ -95,3 +101,44 @@ def fly(obj, path_obj, flight, fps, frame_count, forward_axis="FORWARD_Y", up_ax
             for key in curve.keyframe_points:
                 key.interpolation = interpolation
     return constraint
+
+
+@dataclass
+class Attitude:
+    """How ``obj`` (flying with ``fly(..., turn=False)``) is oriented: see blendgen.blender.attitude."""
+    obj: bpy.types.Object
+    dynamics: str  # thrust | bank
+    yaw: list | None  # per-frame degrees, or None: along the path
+    max_tilt: float  # deg
+    jitter: float  # deg
+    seed: str
+
+
+def orient(scene, attitudes, fps, frame_count):
+    """Key the rotation of every flyer at every frame from its positions (and the path's direction) as
+    Blender evaluates them; the metadata, read back from the same scene, holds exactly these poses."""
+    if not attitudes:
+        return
+    positions, tangents = [[] for _ in attitudes], [[] for _ in attitudes]
+    for frame in range(1, frame_count + 1):
+        scene.frame_set(frame)
+        for k, flyer in enumerate(attitudes):
+            matrix = flyer.obj.matrix_world  # following the curve's direction unless it has a yaw
+            positions[k].append(tuple(matrix.translation))
+            tangents[k].append(tuple(matrix.col[1][:3]))
+    for flyer, points, directions in zip(attitudes, positions, tangents):
+        rotations = attitude.rotations(flyer.dynamics, points, directions, flyer.yaw, fps, flyer.max_tilt,
+                                       flyer.jitter, flyer.seed)
+        next(c for c in flyer.obj.constraints if c.type == "FOLLOW_PATH").use_curve_follow = False
+        flyer.obj.rotation_mode = "QUATERNION"
+        previous = None
+        for frame, rotation in enumerate(rotations, start=1):
+            quaternion = Matrix(rotation.tolist()).to_quaternion()
+            if previous is not None and previous.dot(quaternion) < 0:
+                quaternion.negate()  # the shorter way from the last frame's
+            flyer.obj.rotation_quaternion = previous = quaternion
+            flyer.obj.keyframe_insert("rotation_quaternion", frame=frame)
+        for curve in fcurves(flyer.obj):
+            if curve.data_path == "rotation_quaternion":
+                for key in curve.keyframe_points:
+                    key.interpolation = "LINEAR"

@@ -14,6 +14,7 @@ from blendgen.blender.cameras import add_observer
 from blendgen.blender.drones import add_drone
 from blendgen.blender.scenes import build_environment
 from blendgen.formats.npz import write_npz
+from blendgen.recipe.family import DYNAMICS, collection_name
 
 LIBRARY_NAME = "drones.blend"
 
@@ -22,17 +23,29 @@ def _drone_source(spec, built_in):
     """(library path, collection, label for the metadata) of a drone spec."""
     if spec.get("library"):
         return spec["library"], spec["collection"], spec["library"]
-    return built_in, spec["model"], LIBRARY_NAME
+    return built_in, collection_name(spec["model"], spec["design"]), LIBRARY_NAME
+
+
+def _attitude(drone, seed):
+    """The dynamic attitude of a drone (a user library's flies as a multirotor), or None when level."""
+    spec = drone.spec
+    if spec["attitude"] == "level":
+        return None
+    dynamics = DYNAMICS[spec["design"]["kind"]] if spec.get("design") else "thrust"
+    return flight.Attitude(drone.root, dynamics, spec["flight"]["yaw"], spec["max_tilt"], spec["attitude_jitter"],
+                           f"{seed}/{spec['name']}/attitude")
 
 
 def build_scene(recipe, render_dir, library=None):
-    """Reset Blender and assemble the recipe's scene; returns (scene, views, drones). The built-in drone
-    models are generated into ``library`` (default: render_dir / drones.blend) and linked from there."""
+    """Reset Blender and assemble the recipe's scene; returns (scene, views, drones). The designs of the
+    drone family that the recipe uses are generated into ``library`` (default: render_dir / drones.blend),
+    one collection each, and linked from there."""
     library = Path(library or render_dir / LIBRARY_NAME)
     bpy.ops.wm.read_factory_settings(use_empty=True)  # an earlier sequence's models would rename the new ones
-    if any(not d.get("library") for d in recipe["drones"]):
+    designs = {collection_name(d["model"], d["design"]): d["design"] for d in recipe["drones"] if not d.get("library")}
+    if designs:
         with atomic_write(library) as temp, render.blender_writes(library):
-            drone_models.write_library(temp)
+            drone_models.write_library(temp, designs)
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     render.configure(scene, recipe)
@@ -47,10 +60,12 @@ def build_scene(recipe, render_dir, library=None):
         drone = add_drone(scene, spec, drone_id, first_index, source, collection, label)
         path = flight.make_path(f"path_{spec['name']}", spec["flight"]["points"], spec["flight"]["smooth"],
                                 scene.collection)
-        flight.fly(drone.root, path, spec["flight"], recipe["fps"], recipe["frames"])
+        flight.fly(drone.root, path, spec["flight"], recipe["fps"], recipe["frames"], turn=spec["attitude"] == "level")
         for prop, direction in drone.propellers:
             propellers.spin(prop, spec["rpm"], recipe["fps"], direction, rng.uniform(0.0, 2.0 * math.pi))
         drones.append(drone)
+    flight.orient(scene, [a for a in (_attitude(d, recipe["seed"]) for d in drones) if a], recipe["fps"],
+                  recipe["frames"])
     _remove_scripts()
     return scene, views, drones
 

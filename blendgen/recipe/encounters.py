@@ -192,8 +192,9 @@ def _straight(obs, start, direction, speed, relative, fold=False):
     return position
 
 
-def _smooth_noise(rng, amplitude):
-    """A seeded smooth 3-D wobble of at most ``amplitude`` m per axis: three sinusoids per axis."""
+def smooth_noise(rng, amplitude):
+    """A seeded smooth 3-D wobble of at most ``amplitude`` per axis: three sinusoids (0.3..1.5 Hz) per axis;
+    a hover's position (m) and a flyer's attitude jitter (deg, blendgen.blender.attitude)."""
     waves = [[(rng.uniform(0.3, 1.5), rng.uniform(0.0, 2.0 * math.pi)) for _ in range(3)] for _ in range(3)]
     return lambda t: tuple(amplitude / 3.0 * sum(math.sin(2.0 * math.pi * f * t + p) for f, p in axis)
                            for axis in waves)
@@ -246,7 +247,7 @@ def _target(enc, obs, rng, path, ctx):
         return (lambda t: (centre[0] + radius * math.cos(a0 + omega * t),
                            centre[1] + radius * math.sin(a0 + omega * t), centre[2])), None
     if kind == "hover":
-        wobble = _smooth_noise(rng, enc["jitter"])
+        wobble = smooth_noise(rng, enc["jitter"])
         facing = _sub(obs.origin, anchor)  # nose towards the observer
         yaw = math.degrees(math.atan2(-facing[0], facing[1]))
         return (lambda t: _add(anchor, wobble(t))), [yaw] * obs.frames
@@ -343,6 +344,7 @@ def _resolve(flight, path, recipe, observer, ctx):
     fps, frames = recipe["fps"], recipe["frames"]
     offset = flight.pop("offset")
     yaw = None
+    fixed = flight["yaw"]
     if flight["csv"] is not None:
         line = ctx.line(path + ("csv",))
         note = f"referenced from {ctx.file}" + (f":{line}" if line else "") + f" {format_path(path + ('csv',))}"
@@ -357,6 +359,11 @@ def _resolve(flight, path, recipe, observer, ctx):
                            "placed relative to its view)")
         position, yaw = _target(flight["encounter"], observer, rng, path + ("encounter",), ctx)
         where = path + ("encounter",)
+    if fixed is not None:
+        if flight["csv"] is not None and yaw is not None:
+            raise ctx.fail(path + ("yaw",), "expected no yaw with a csv that has a yaw column (the drone cannot "
+                           "face both)")
+        yaw = [fixed] * frames  # a fixed heading wins over a hover's facing the observer
     points, profile = _polyline_flight(position, fps, frames, offset)
     if points is None:
         raise ctx.fail(where, "expected a flight that moves (every position is the same)")
@@ -367,15 +374,19 @@ def resolve_flights(recipe, ctx):
     """Turn every ``csv:`` and ``encounter:`` flight of a checked recipe into points and a per-frame
     profile (and yaw); the camera's first, since encounters are placed relative to it."""
     camera = recipe["camera"]
+    for flight in [camera["flight"], *(d["flight"] for d in recipe["drones"])]:
+        if flight is not None and flight["points"] is not None and flight["yaw"] is not None:
+            flight["yaw"] = [flight["yaw"]] * recipe["frames"]  # a fixed heading, per frame
     if camera["flight"] is not None:
         if camera["flight"]["encounter"] is not None:
             raise ctx.fail(("camera", "flight", "encounter"), "expected points, path or csv for the camera's "
                            "flight (encounters place drones relative to the camera)")
         if camera["flight"]["csv"] is not None:
             _resolve(camera["flight"], ("camera", "flight"), recipe, None, ctx)
-            if camera["flight"]["yaw"] is not None and (camera["look_at"] or camera["rotation"]):
-                raise ctx.fail(("camera", "flight", "csv"), "expected no yaw column with look_at or rotation "
-                               "(the camera cannot face both)")
+        if camera["flight"]["yaw"] is not None and (camera["look_at"] or camera["rotation"]):
+            where = "csv" if camera["flight"]["csv"] is not None else "yaw"
+            raise ctx.fail(("camera", "flight", where), "expected no yaw with look_at or rotation "
+                           "(the camera cannot face both)")
     observer = Observer(camera, recipe["fps"], recipe["frames"])
     for i, drone in enumerate(recipe["drones"]):
         if drone["flight"]["points"] is None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from . import family
 from .encounters import ENCOUNTER, resolve_flights
 from .paths import path_length
 from .validate import Bool, File, FileOr, Int, List, Map, Num, Str, Variants, Vec
@@ -25,7 +26,7 @@ CAMERA_PRESETS = {
     # Parrot AR.Drone front camera: 92 deg horizontal fov, mono, 1280x720.
     "ardrone_front": {"fov": 92.0, "baseline": None, "resolution": [1280, 720]},
 }
-DRONE_MODELS = ["micro_quad", "large_quad", "ardrone", "hexacopter"]
+DRONE_MODELS = list(family.PRESETS)  # the presets of the drone family (blendgen/recipe/family.py)
 # body finishes of the built-in material (blendgen/blender/drone_models.py MATERIALS)
 DRONE_MATERIALS = ["plastic", "matte", "metallic", "carbon"]
 OUTPUTS = ["flow", "backward_flow", "depth", "radial_depth", "disparity", "stereo_matching",
@@ -65,7 +66,7 @@ def finish_flight(out, given, path, ctx):
         # resolved by finish_recipe (encounters.resolve_flights), which knows fps, frames and the observer,
         # and applies (and drops) the offset
         return {"points": None, "smooth": False, "speed": None, "start": None, "end": None, "easing": None,
-                "profile": None, "yaw": None, "encounter": out["encounter"], "csv": out["csv"],
+                "profile": None, "yaw": out["yaw"], "encounter": out["encounter"], "csv": out["csv"],
                 "offset": out["offset"]}
     smooth = out["smooth"]
     if out["path"] is not None:
@@ -84,7 +85,7 @@ def finish_flight(out, given, path, ctx):
         "end": None if out["speed"] is not None else out["end"],
         "easing": out["easing"],
         "profile": None,
-        "yaw": None,
+        "yaw": out["yaw"],  # a fixed heading: made per-frame by resolve_flights
         "encounter": None,
         "csv": None,
     }
@@ -102,6 +103,8 @@ FLIGHT = Map({
     "easing": Str(choices=["linear", "ease_in_out"], default="linear"),
     "encounter": ENCOUNTER.replace(doc="an encounter relative to the observer (kind: head_on, ...)"),
     "csv": File(suffixes=(".csv",), doc="recorded flight: header time,x,y,z[,yaw], resampled to fps"),
+    "yaw": Num(-360, 360, doc="fixed heading, deg (0: nose along +y, counter-clockwise); default: along the "
+               "path (or the csv's yaw column, or facing the observer for a hover)"),
 }, exclusive=[(a, b) for i, a in enumerate(FLIGHT_SOURCES) for b in FLIGHT_SOURCES[i + 1:]]
     + [("speed", "end")]
     + [(a, b) for a in ("encounter", "csv") for b in ("smooth", "speed", "start", "end", "easing")],
@@ -172,19 +175,47 @@ CAMERA = Map({
 def finish_drone(out, given, path, ctx):
     if out["library"] is not None:
         out["model"] = None
+    if out["attitude"] == "level" and out["attitude_jitter"] > 0:
+        raise ctx.fail(path + ("attitude_jitter",), "expected 0 with attitude level (jitter turns a "
+                       f"dynamic attitude), got {out['attitude_jitter']:g}")
     return out
+
+
+def _resolve_designs(recipe, ctx):
+    """Every family drone's complete design (random ones seeded by the recipe seed and the drone name);
+    a fixed-wing with a dynamic attitude points its nose along its velocity, so takes no yaw."""
+    for i, drone in enumerate(recipe["drones"]):
+        if drone["model"] is None:
+            continue
+        path = ("drones", i)
+        drone["design"] = family.resolve_design(drone["model"], drone["design"],
+                                                f"{recipe['seed']}/{drone['name']}/design", path + ("design",), ctx)
+        if drone["design"]["kind"] == "fixed_wing" and drone["attitude"] == "dynamic" \
+                and drone["flight"]["yaw"] is not None:
+            raise ctx.fail(path + ("flight",), "expected no yaw (a fixed yaw, a csv yaw column or a hover's) for a "
+                           "fixed-wing drone with attitude dynamic: it flies nose along its velocity "
+                           "(attitude: level keys the yaw)")
 
 
 DRONE = Map({
     "name": Str(pattern=NAME, required=True, doc="unique in the recipe"),
-    "model": Str(choices=DRONE_MODELS, default="micro_quad", doc="built-in model; exclusive with library"),
+    "model": Str(choices=family.MODELS, default="micro_quad",
+                 doc="a preset of the drone family, or random; exclusive with library"),
+    "design": family.DesignKeys(doc="design keys that override the model's (docs/recipe.md, \"Drone models\")"),
     "library": File(suffixes=(".blend",), magic=BLEND_MAGIC, doc="a user .blend file; requires collection"),
     "collection": Str(pattern=r"(?s).+", what="a collection name", doc="collection inside library"),
     "color": RGB.replace(default=[0.8, 0.1, 0.1], doc="[r, g, b] 0..1, built-in and imported models"),
+    "accent": RGB.replace(default=[0.05, 0.05, 0.05], doc="[r, g, b] 0..1 of the arms, motors, gear and "
+                          "boxes, built-in models"),
     "material": Str(choices=DRONE_MATERIALS, default="plastic", doc="body finish, built-in and imported models"),
     "rpm": Num(0, 100000, default=9000, doc="propeller speed"),
+    "attitude": Str(choices=["dynamic", "level"], default="dynamic",
+                    doc="dynamic: tilts into its acceleration (multirotors) or banks into turns (fixed-wing); "
+                    "level: upright, nose along the path"),
+    "max_tilt": Num(1, 89, default=45.0, doc="deg, the largest tilt (multirotors) or bank (fixed-wing)"),
+    "attitude_jitter": Num(0, 10, default=0.0, doc="deg, amplitude of a seeded smooth wobble of roll, pitch, yaw"),
     "flight": FLIGHT.replace(required=True),
-}, exclusive=[("model", "library")], requires={"library": "collection", "collection": "library"},
+}, exclusive=[("model", "library"), ("design", "library")], requires={"library": "collection", "collection": "library"},
     finish=finish_drone, what="a drone mapping (name:, flight:, ...)")
 
 # A static object placed in any scene: an occluder, a calibration target, a backdrop.
@@ -325,6 +356,7 @@ def _check_path_lengths(out, ctx):
 def finish_recipe(out, given, path, ctx):
     camera = out["camera"]
     resolve_flights(out, ctx)
+    _resolve_designs(out, ctx)
     _check_path_lengths(out, ctx)
     if out["resolution"] is None:
         preset = CAMERA_PRESETS.get(camera["preset"], {})
