@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 import yaml
@@ -50,9 +51,24 @@ def events(out):
     return [json.loads(line) for line in (out / "logs" / "run.jsonl").read_text().splitlines()]
 
 
+# Every process this test session starts inherits the mark, so workers_running sees this session's
+# workers only, not those of another test run on the same machine.
+os.environ.setdefault("BLENDGEN_TEST_SESSION", str(os.getpid()))
+SESSION = f"BLENDGEN_TEST_SESSION={os.environ['BLENDGEN_TEST_SESSION']}"
+
+
 def workers_running():
+    """Process ids of this test session's blendgen workers that are still alive."""
     listing = subprocess.run(["pgrep", "-f", "blendgen.orchestrate.worker"], capture_output=True, text=True)
-    return listing.stdout.split()
+    mine = []
+    for pid in listing.stdout.split():
+        try:
+            environ = Path(f"/proc/{pid}/environ").read_bytes().decode(errors="replace").split("\0")
+        except OSError:  # it ended meanwhile
+            continue
+        if SESSION in environ:
+            mine.append(pid)
+    return mine
 
 
 def wait_for(predicate, timeout=120):
