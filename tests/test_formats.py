@@ -14,7 +14,7 @@ from blendgen.exr import read_channels, read_passes
 from blendgen.formats.cam import read_cam, write_cam
 from blendgen.formats.dpt import read_dpt, write_dpt
 from blendgen.formats.flo import read_flo, write_flo
-from blendgen.formats.flow_viz import color_wheel, flow_to_color, write_flow_viz
+from blendgen.formats.flow_viz import FlowScale, color_wheel, flow_to_color, write_flow_viz
 from blendgen.formats.kitti import read_kitti_disparity, read_kitti_flow, write_kitti_disparity, write_kitti_flow
 from blendgen.formats.masks import read_mask8, read_mask16, read_png_rgb, write_mask8, write_mask16, write_png_rgb
 from blendgen.formats.pfm import read_pfm, write_pfm
@@ -309,6 +309,27 @@ def test_flow_to_color_directions_and_unknown(tmp_path):
     write_flow_viz(tmp_path / "v.png", flow)
     np.testing.assert_array_equal(read_png_rgb(tmp_path / "v.png"), rgb)
 
+
+
+def test_flow_scale_is_the_rounded_up_99th_percentile_of_a_sequence():
+    scale = FlowScale()
+    assert scale.value() == 1.0  # no known flow yet: the smallest step
+    slow = np.zeros((10, 10, 2), np.float32)
+    slow[..., 0] = 2.0  # exactly on a step: at most 2 px/frame
+    fast = np.full((10, 10, 2), np.nan, np.float32)  # unknown flow does not count
+    fast[0, :2] = [0.0, -40.0]
+    scale.add(slow)
+    assert scale.value() == 2.0
+    scale.add(fast)  # 100 of 102 known speeds at 2 px/frame: 98 % < 99 %, so up to the step holding 40
+    assert scale.value() == 50.0
+    again = FlowScale()
+    again.add(fast)
+    again.add(slow)
+    assert again.value() == 50.0  # frames in any order
+    slow[0, 0] = 1e10  # Middlebury's unknown, unread
+    one = FlowScale()
+    one.add(slow)
+    assert one.counts.sum() == 99
 
 # --- masks and RGB -------------------------------------------------------------------------------
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import cv2
@@ -14,10 +15,14 @@ from blendgen.formats.dpt import write_dpt
 from blendgen.stats import StatsError, compute_stats, main_stats
 from conftest import blendgen
 from blendgen.stats.collect import Accumulator, add_flow, add_image
-from blendgen.stats.histograms import FLOW_DIRECTION, HISTOGRAMS, jensen_shannon, wasserstein
+from blendgen.stats.histograms import (
+    BOX_AREA, DRONE_DISTANCE, FLOW_DIRECTION, FRACTION, HISTOGRAMS, VISIBLE_PER_FRAME, fitted_bins, jensen_shannon,
+    wasserstein,
+)
 from blendgen.stats.summary import histograms
 
 W, H = 16, 12
+PNG = b"\x89PNG\r\n\x1a\n"
 
 
 def _flo(path: Path, flow: np.ndarray) -> None:
@@ -156,6 +161,47 @@ def test_drone_pixels_and_labels(tmp_path):
     assert visible == {"alpha": 1.0, "bravo": pytest.approx(1 / 3)}
     assert summary["scenes"] == ["field"] and summary["lighting"] == ["sun_elevation=30"]
     assert summary["drone_box_share_mean_percent"] == pytest.approx((3 * 16 + 2000) / 4 / (W * H) * 100)
+    alpha, bravo = entry["sequences"][0]["drones"]
+    assert (alpha["frames_visible"], alpha["visible_pixels"], alpha["box_smallest"], alpha["box_largest"]) == \
+        (3, [16, 16], [4, 4], [4, 4])
+    assert alpha["distance"] == [3.0, 5.0] and alpha["relative_speed"] == [1.0, 1.0]
+    assert alpha["occlusion_mean"] == pytest.approx(0.1) and alpha["occlusion_max"] == pytest.approx(0.2)
+    assert alpha["coco"] == {"small": 3, "medium": 0, "large": 0} and alpha["model"] is None
+    assert (bravo["frames_visible"], bravo["box_largest"], bravo["coco"]["medium"]) == (1, [50, 40], 1)
+    assert entry["sequences"][0]["frames_without_drones"] == []
+    # plots follow the data: distances 3..10.3 m on fitted bins, the fixed 0-100 m ones stay for comparisons
+    fitted = entry["fitted_histograms"]["drone_distance"]
+    assert 2.5 < fitted["edges"][0] < 3 and 10.3 < fitted["edges"][-1] < 11 and sum(fitted["counts"]) == 4
+    assert hist["drone_distance"]["edges"][0] == 0 and hist["drone_distance"]["edges"][-1] == 100
+
+
+def test_warnings(tmp_path):
+    root = make_blendgen(tmp_path / "ds", {"a": 3, "b": 3})
+    labels_path = root / "training" / "objects" / "a.json"
+    labels = json.loads(labels_path.read_text())
+    for r in labels["objects"]:
+        if r["frame"] == 3:
+            r["visible_pixels"], r["box"] = 0, None
+    labels_path.write_text(json.dumps(labels))
+    _flo(root / "training" / "flow" / "a" / "frame_0001.flo", _constant_flow(300.0, 0.0))
+    warnings = {w["check"]: w["message"] for w in compute_stats(root, [])["datasets"][0]["warnings"]}
+    assert warnings["flow_beyond_bins"].startswith(f"{W * H} flow pixels (") and "200 px/frame" in warnings[
+        "flow_beyond_bins"]
+    assert f"flow u: {W * H} above 200.5 px/frame (" in warnings["values_beyond_bins"]
+    assert warnings["frames_without_drones"] == "1 of 6 frames show no drone: a (frame 3)."
+    assert warnings["one_scene"] == "All 2 sequences have the same scene (field)."
+    assert "one_lighting" not in warnings and "coco_small" not in warnings  # 5 small, 2 medium
+
+
+def test_fitted_bins():
+    bins = fitted_bins([2.1, 6.8, 3.0], DRONE_DISTANCE)
+    assert 1.8 < bins.lo < 2.1 and 6.8 < bins.hi < 7.1 and bins.n == 8
+    assert bins.count([2.1, 6.8, 3.0])[[0, -1]].sum() == 0  # nothing below or above
+    area = fitted_bins([10, 150], BOX_AREA)
+    assert area.log and 5 < area.lo < 10 and 150 < area.hi < 300
+    assert fitted_bins([3, 3], VISIBLE_PER_FRAME).edges().tolist() == [1.5, 2.5, 3.5, 4.5]
+    assert (fitted_bins([0.0, 0.0], FRACTION).lo, fitted_bins([0.0, 0.0], FRACTION).hi) == (0.0, 1.0)
+    assert fitted_bins([], DRONE_DISTANCE) == DRONE_DISTANCE
 
 
 def make_sintel(root: Path, scenes: dict[str, int], seed: int = 1) -> Path:
@@ -197,12 +243,18 @@ def test_sintel_reference_is_read_and_overlaid(reports):
     assert "drone_distance" not in comparison["statistics"]
     assert any("no data in MPI-Sintel" in note and "drone_distance" in note for note in comparison["notes"])
     page = (reports / "jobs1" / "report.html").read_text()
-    assert "MPI-Sintel" in page and page.count("data:image/png;base64,") >= 20 and "<script" not in page
-    assert (reports / "jobs1" / "flow_speed.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    images = re.findall(r'<img src="([^"]+)"', page)
+    assert "MPI-Sintel" in page and "<script" not in page and len(images) >= 20
+    for src in images:  # a self-contained folder: every image a PNG beside the page
+        assert not src.startswith(("/", "data:", "http")) and (reports / "jobs1" / src).read_bytes()[:8] == PNG
+    assert 'id="gallery-0-a"' in page and 'href="#gallery-0-a"' in page
+    assert "None" not in page and "time_of_day" not in page and "sun_elevation" not in page
+    assert "sun elevation 30°" in page
 
 
 def test_jobs_give_identical_stats(reports):
-    assert (reports / "jobs1" / "stats.json").read_bytes() == (reports / "jobs2" / "stats.json").read_bytes()
+    for name in ("stats.json", "report.html", "flow_speed.png", "gallery/b/frame_0002_masks.png"):
+        assert (reports / "jobs1" / name).read_bytes() == (reports / "jobs2" / name).read_bytes()
 
 
 def test_divergences():

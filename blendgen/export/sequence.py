@@ -34,7 +34,7 @@ from blendgen.export.visdrone import visdrone_text
 from blendgen.formats.cam import write_cam
 from blendgen.formats.dpt import write_dpt
 from blendgen.formats.flo import write_flo
-from blendgen.formats.flow_viz import write_flow_viz
+from blendgen.formats.flow_viz import write_sequence_flow_viz
 from blendgen.formats.kitti import write_kitti_disparity, write_kitti_flow
 from blendgen.formats.masks import write_mask16, write_mask8, write_labels8
 from blendgen.formats.pfm import write_pfm
@@ -166,7 +166,6 @@ def _flow_jobs(out: _Layout, seq: RenderedSequence, flags: dict, index: int, cur
     if following is not None:  # the last frame has no forward flow
         jobs += [
             partial(write_flo, out.training("flow", frame, ".flo"), forward),
-            partial(write_flow_viz, out.training("flow_viz", frame, ".png"), forward),
             partial(write_kitti_flow, out.training("flow_kitti", frame, ".png"), forward),  # valid = finite
             partial(_write_invalid, out.training("invalid", frame, ".png"), forward),
             partial(_write_flow_occlusions, out.training("occlusions", frame, ".png"),
@@ -245,6 +244,9 @@ def export_sequence(render_dir: str | Path, root: str | Path, outputs: dict | No
             pending, previous, current = submitted, current, following
         for future in pending:
             future.result()
+    if flags["flow"]:  # one colour scale for the whole sequence: once all its flow is written
+        write_sequence_flow_viz([(out.training("flow", f, ".flo"), out.training("flow_viz", f, ".png"))
+                                 for f in range(1, seq.frame_count)])
     if seq.supersample > 1:
         link_spring_tree(seq, out.spring, out.training)
     labels = labels_document(seq.name, width, height, seq.metadata["fps"], seq.frame_count, records)

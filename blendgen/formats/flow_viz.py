@@ -1,15 +1,29 @@
 """Middlebury flow colour coding: hue = direction on a 55-colour wheel (RY 15, YG 6, GC 4, CB 11,
-BM 13, MR 6; flow to the right is red), saturation = speed / max radius; unknown flow is black."""
+BM 13, MR 6; flow to the right is red), saturation = speed / max radius; unknown flow is black.
+
+A sequence's colour images share one scale (``FlowScale``), so the same motion has the same colour in
+every frame: the smallest of 1, 2, 5 x 10^k px/frame that at least 99 % of the sequence's known
+speeds do not exceed."""
 
 from __future__ import annotations
 
+import json
 import os
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import cv2
 import numpy as np
 
-from blendgen.formats.flo import UNKNOWN_THRESHOLD, finite_flow
+from blendgen.atomic import atomic_write
+from blendgen.formats.flo import UNKNOWN_THRESHOLD, finite_flow, read_flo
 from blendgen.formats.masks import write_png_rgb
+
+SCALE_PERCENTILE = 99.0
+SCALE_STEPS = np.array([m * 10.0**k for k in range(5) for m in (1, 2, 5)])  # 1 .. 50000 px/frame
+SCALE_FILE = "scale.json"  # beside a sequence's colour images
+SCALE_RULE = (f"the smallest of 1, 2, 5 x 10^k px/frame that at least {SCALE_PERCENTILE:g} % of the sequence's "
+              "known forward-flow speeds do not exceed")
 
 # (length, channel held at 255, channel ramped, ramp rises?) for RY, YG, GC, CB, BM, MR; 0=R 1=G 2=B.
 _SEGMENTS = (
@@ -47,6 +61,39 @@ def _direction_table() -> np.ndarray:
 _DIRECTIONS = _direction_table()
 
 
+def unknown_flow(flow: np.ndarray) -> np.ndarray:
+    """(H,W) True where flow is unknown: NaN, inf, or |u| or |v| > 1e9."""
+    return ~finite_flow(flow) | (np.maximum(np.abs(flow[..., 0]), np.abs(flow[..., 1])) > UNKNOWN_THRESHOLD)
+
+
+class FlowScale:
+    """The colour scale of a sequence, from its flow frames one at a time: integer counts of speeds
+    between the SCALE_STEPS, so it is streaming, exact and independent of the order of frames."""
+
+    def __init__(self):
+        self.counts = np.zeros(len(SCALE_STEPS) + 1, np.int64)  # [i]: speeds in (STEPS[i-1], STEPS[i]]
+
+    def add_speeds(self, speed: np.ndarray) -> None:
+        """Count speeds (px/frame); non-finite ones (unknown flow) are left out."""
+        speed = np.asarray(speed, dtype=np.float64).ravel()
+        step = np.searchsorted(SCALE_STEPS, speed[np.isfinite(speed)], side="left")
+        self.counts += np.bincount(step, minlength=len(SCALE_STEPS) + 1)
+
+    def add(self, flow: np.ndarray) -> None:
+        flow = np.asarray(flow, dtype=np.float32)
+        self.add_speeds(np.hypot(flow[..., 0], flow[..., 1])[~unknown_flow(flow)])
+
+    def merge(self, other: FlowScale) -> None:
+        self.counts += other.counts
+
+    def value(self) -> float:
+        """px/frame shown at full saturation: the smallest step at or above the 99th-percentile speed
+        (1 px/frame without known flow; the largest step when even that is exceeded)."""
+        within = np.cumsum(self.counts[:-1])
+        enough = np.nonzero(within >= SCALE_PERCENTILE / 100.0 * self.counts.sum())[0]
+        return float(SCALE_STEPS[enough[0] if len(enough) else -1])
+
+
 def flow_to_color(flow: np.ndarray, max_radius: float | None = None) -> np.ndarray:
     """Colour-code flow (H,W,2) as uint8 RGB (H,W,3).
 
@@ -56,7 +103,7 @@ def flow_to_color(flow: np.ndarray, max_radius: float | None = None) -> np.ndarr
     flow = np.asarray(flow, dtype=np.float32)
     if flow.ndim != 3 or flow.shape[2] != 2:
         raise ValueError(f"flow must be (H,W,2), got {flow.shape}")
-    unknown = ~finite_flow(flow) | (np.maximum(np.abs(flow[..., 0]), np.abs(flow[..., 1])) > UNKNOWN_THRESHOLD)
+    unknown = unknown_flow(flow)
     u = np.where(unknown, np.float32(0), flow[..., 0])
     v = np.where(unknown, np.float32(0), flow[..., 1])
     rad, theta = cv2.cartToPolar(-u, -v)  # theta in [0, 2*pi)
@@ -75,3 +122,45 @@ def flow_to_color(flow: np.ndarray, max_radius: float | None = None) -> np.ndarr
 def write_flow_viz(path: str | os.PathLike, flow: np.ndarray, max_radius: float | None = None) -> None:
     """Write the colour coding of flow (H,W,2) as an RGB PNG."""
     write_png_rgb(path, flow_to_color(flow, max_radius))
+
+
+def scale_document(scale: float) -> dict:
+    """What SCALE_FILE holds: the scale and how it was chosen."""
+    return {"scale_px_per_frame": scale, "rule": SCALE_RULE,
+            "coding": "Middlebury colour wheel: hue = direction (right = red), saturation = speed / scale; "
+                      "faster than the scale darkened to 75 %; unknown flow black"}
+
+
+def write_sequence_flow_viz(frames: list[tuple[Path, Path]], threads: int | None = None) -> float | None:
+    """Colour-code a sequence's .flo files, ``frames`` = [(flo path, png path)], on one scale (FlowScale
+    over all of them; it is written to SCALE_FILE beside the first PNG) and return it (None: no frames)."""
+    if not frames:
+        return None
+    workers = threads or len(os.sched_getaffinity(0))
+
+    def count(flo: Path) -> FlowScale:
+        one = FlowScale()
+        one.add(read_flo(flo))
+        return one
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        scale = FlowScale()
+        for one in pool.map(count, [flo for flo, _ in frames]):
+            scale.merge(one)
+        value = scale.value()
+        list(pool.map(lambda pair: write_flow_viz(pair[1], read_flo(pair[0]), value), frames))
+    with atomic_write(Path(frames[0][1]).parent / SCALE_FILE) as tmp:
+        tmp.write_text(json.dumps(scale_document(value), indent=1) + "\n")
+    return value
+
+
+def wheel_legend(size: int = 96) -> np.ndarray:
+    """(size,size,3) uint8: the colour coding of a disc of flows up to 1.25 times the scale (white
+    outside), with a grey circle at the scale; for legends."""
+    r = (np.arange(size) + 0.5 - size / 2) / (size / 2) * 1.25
+    u, v = np.meshgrid(r, r)
+    rgb = flow_to_color(np.dstack([u, v]), max_radius=1.0)
+    radius = np.hypot(u, v)
+    rgb[radius > 1.25] = 255
+    rgb[np.abs(radius - 1.0) < 1.25 / size] = 128
+    return rgb

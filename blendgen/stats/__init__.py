@@ -72,6 +72,8 @@ def main_stats(dataset: Path, references: list[Path], out_dir: Path | None = Non
     for entry in doc["datasets"]:
         for note in entry["notes"]:
             print(f"note ({entry['name']}): {note}")
+        for warning in entry["warnings"]:
+            print(f"warning ({entry['name']}): {warning['message']}")
     print(f"report: {out_dir / 'report.html'}")
     return 0
 

@@ -10,30 +10,36 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from blendgen.conventions import srgb_to_linear
+from blendgen.formats.flow_viz import FlowScale
 from blendgen.stats.histograms import (
-    COCO_CLASSES, DIRECTION_MIN_SPEED, FAST_FLOW, HISTOGRAMS, coco_class,
+    COCO_CLASSES, DIRECTION_MIN_SPEED, FAST_FLOW, FITTED, HISTOGRAMS, coco_class,
 )
 from blendgen.stats.layout import Dataset, Sequence, StatsError
 from blendgen.stats.readers import (
-    read_depth, read_drone_mask, read_flow, read_image, read_objects, read_scene,
+    read_depth, read_drone_mask, read_flow, read_image, read_objects, read_render_info,
 )
 
 
 @dataclass
 class Accumulator:
-    """Histogram counts (HISTOGRAMS keys), float sums and integer counters.
+    """Histogram counts (HISTOGRAMS keys), float sums, integer counters, the values of the FITTED
+    statistics (few: one per annotation or drone) and the flow colour scale.
 
-    Counts are integers, so merging is exact; sums are merged in a fixed (sequence) order, so a result
-    does not depend on how sequences were spread over processes."""
+    Counts are integers, so merging is exact; sums and values are merged in a fixed (sequence) order, so
+    a result does not depend on how sequences were spread over processes."""
 
     hist: dict[str, np.ndarray] = field(default_factory=dict)
     sums: dict[str, float] = field(default_factory=dict)
     counts: dict[str, int] = field(default_factory=dict)
+    values: dict[str, list[float]] = field(default_factory=dict)
+    flow_scale: FlowScale = field(default_factory=FlowScale)
 
     def add(self, key: str, values, total: bool = False) -> None:
         """Histogram ``values`` under ``key``; with ``total`` also add their (finite) sum."""
         counts = HISTOGRAMS[key].count(values)
         self.hist[key] = self.hist[key] + counts if key in self.hist else counts
+        if key in FITTED:
+            self.values.setdefault(key, []).extend(float(v) for v in np.ravel(values) if np.isfinite(v))
         if total:
             values = np.asarray(values, dtype=np.float64)
             self.sums[key] = self.sums.get(key, 0.0) + float(np.sum(values, where=np.isfinite(values)))
@@ -48,6 +54,9 @@ class Accumulator:
             self.sums[key] = self.sums.get(key, 0.0) + value
         for key, value in other.counts.items():
             self.tally(key, value)
+        for key, values in other.values.items():
+            self.values.setdefault(key, []).extend(values)
+        self.flow_scale.merge(other.flow_scale)
 
 
 def add_flow(acc: Accumulator, flow: np.ndarray, drone: np.ndarray | None) -> None:
@@ -58,6 +67,7 @@ def add_flow(acc: Accumulator, flow: np.ndarray, drone: np.ndarray | None) -> No
     acc.add("flow_u", u)
     acc.add("flow_v", v)
     acc.add("flow_speed", speed, total=True)
+    acc.flow_scale.add_speeds(speed)
     moving = speed >= DIRECTION_MIN_SPEED
     acc.add("flow_direction", np.degrees(np.arctan2(-v[moving], u[moving])) % 360.0)
     acc.add("flow_du_dx", np.diff(u, axis=1))
@@ -128,22 +138,47 @@ def add_objects_frame(acc: Accumulator, records: list[dict], image_area: int) ->
 class SequenceResult:
     name: str
     acc: Accumulator
-    info: dict  # frames, resolutions, scene, lighting, drones [{id, name, visible_share}]
+    info: dict  # frames, resolutions, scene, lighting, drones (one dict each), frames without drones
 
 
-def _objects(seq: Sequence, acc: Accumulator, info: dict) -> None:
+def _range(values: list) -> list | None:
+    return [min(values), max(values)] if values else None
+
+
+def drone_summary(drone_id: int, name, render: dict, records: list[dict], frame_count: int) -> dict:
+    """One drone of a sequence over its visible records: how often, how big, how far, how fast."""
+    visible = [r for r in records if r["visible_pixels"] > 0]
+    boxes = sorted((r["box"][2] * r["box"][3], r["box"][2:4]) for r in visible if r["box"])
+    known = {key: [r[key] for r in visible if r[key] is not None]
+             for key in ("distance", "relative_speed", "occlusion", "truncation")}
+    coco = [0] * len(COCO_CLASSES)
+    for r in visible:
+        coco[coco_class(r["visible_pixels"])] += 1
+    return {"id": drone_id, "name": name, "model": render.get("model"), "color": render.get("color"),
+            "visible_share": len(visible) / frame_count, "frames_visible": len(visible),
+            "visible_pixels": _range([r["visible_pixels"] for r in visible]),
+            "box_smallest": boxes[0][1] if boxes else None, "box_largest": boxes[-1][1] if boxes else None,
+            "distance": _range(known["distance"]), "relative_speed": _range(known["relative_speed"]),
+            "occlusion_mean": float(np.mean(known["occlusion"])) if known["occlusion"] else None,
+            "occlusion_max": max(known["occlusion"], default=None),
+            "truncation_max": max(known["truncation"], default=None),
+            "coco": dict(zip(COCO_CLASSES, coco))}
+
+
+def _objects(seq: Sequence, acc: Accumulator, info: dict, drones_rendered: dict) -> None:
     objects = read_objects(seq.objects)
-    names, visible_frames = {}, {}
+    names, by_drone, empty = {}, {}, []
     for frame in range(1, objects.frame_count + 1):
         records = objects.by_frame.get(frame, [])
         for r in records:
             names.setdefault(r["id"], r.get("name"))
-            visible_frames.setdefault(r["id"], 0)
-        for drone_id in add_objects_frame(acc, records, objects.width * objects.height):
-            visible_frames[drone_id] += 1
-    shares = {i: n / objects.frame_count for i, n in visible_frames.items()}
-    acc.add("drone_visible_share", list(shares.values()))
-    info["drones"] = [{"id": i, "name": names[i], "visible_share": shares[i]} for i in sorted(shares)]
+            by_drone.setdefault(r["id"], []).append(r)
+        if not add_objects_frame(acc, records, objects.width * objects.height):
+            empty.append(frame)
+    info["drones"] = [drone_summary(i, names[i], drones_rendered.get(i, {}), by_drone[i], objects.frame_count)
+                      for i in sorted(by_drone)]
+    acc.add("drone_visible_share", [d["visible_share"] for d in info["drones"]])
+    info["frames_without_drones"] = empty
     info["frames"] = max(info["frames"], objects.frame_count)
     info["resolutions"].add((objects.width, objects.height))
 
@@ -152,11 +187,12 @@ def collect_sequence(seq: Sequence, on_file: Callable[[int], None] | None = None
     """Accumulate one sequence, frame by frame; ``on_file(n)`` reports files read."""
     report = on_file or (lambda n: None)
     acc = Accumulator()
-    scene, lighting = read_scene(seq.metadata)
+    render = read_render_info(seq.metadata)
     info = {"frames": max(len(seq.flow), len(seq.images), len(seq.depth)), "resolutions": set(),
-            "scene": scene, "lighting": lighting, "drones": []}
+            "scene": render.scene, "lighting": render.lighting, "lighting_settings": render.lighting_settings,
+            "drones": [], "frames_without_drones": None}
     if seq.objects is not None:
-        _objects(seq, acc, info)
+        _objects(seq, acc, info, render.drones)
         report(1)
     files = {"flow": dict(seq.flow), "image": dict(seq.images), "depth": dict(seq.depth)}
     steps = (("flow", read_flow, add_flow), ("image", read_image, add_image), ("depth", read_depth, add_depth))

@@ -23,6 +23,7 @@ class Bins:
     unit: str
     log: bool = False
     circular: bool = False
+    integer: bool = False  # one bin per integer value
 
     def _axis(self) -> tuple[float, float]:
         return (math.log10(self.lo), math.log10(self.hi)) if self.log else (self.lo, self.hi)
@@ -79,6 +80,8 @@ FAST_FLOW = (10.0, 40.0)
 LUMINANCE = Bins(0.0, 100.0, 100, "L*")
 # Luminance percentiles reported as the per-sequence range (interpolated in the LUMINANCE bins).
 LUMINANCE_RANGE = (5.0, 95.0)
+# Depth percentiles reported per sequence: the range of the report gallery's depth colours.
+DEPTH_RANGE = (1.0, 99.0)
 # Image gradient magnitude of L* (forward differences, L* per px): 0.5 bins from 0 to 150.
 IMAGE_GRADIENT = Bins(0.0, 150.0, 300, "L* per px")
 # Planar depth (m): 20 log bins per decade from 1 cm to 10 km.
@@ -94,7 +97,7 @@ FRACTION = Bins(0.0, 1.0, 20, "fraction")
 # Drone speed relative to the camera (m/s): 0.25 bins from 0 to 20.
 RELATIVE_SPEED = Bins(0.0, 20.0, 80, "m/s")
 # Number of visible drones in a frame: one bin per integer 0..20.
-VISIBLE_PER_FRAME = Bins(-0.5, 20.5, 21, "drones")
+VISIBLE_PER_FRAME = Bins(-0.5, 20.5, 21, "drones", integer=True)
 # COCO size classes by visible pixel area: small < 32^2, medium < 96^2, large otherwise.
 COCO_CLASSES = ("small", "medium", "large")
 COCO_LIMITS = (32**2, 96**2)
@@ -125,6 +128,33 @@ HISTOGRAMS: dict[str, Bins] = {
     "drones_visible_per_frame": VISIBLE_PER_FRAME,
     "drone_visible_share": FRACTION,
 }
+
+# Statistics with one value per annotation, frame or drone: few enough to keep, and plotted on bins fitted
+# to the data (fitted_bins); their HISTOGRAMS bins stay the ones to compare datasets on.
+FITTED = frozenset({"drone_distance", "drone_box_area", "drone_box_share", "drone_occlusion", "drone_truncation",
+                    "drone_relative_speed", "drones_visible_per_frame", "drone_visible_share"})
+
+
+def fitted_bins(values, like: Bins) -> Bins:
+    """Bins spanning ``values`` with a margin, of the same kind as ``like`` (log, integer, unit) and within
+    its range where the values are: Rice's rule of 2 n^(1/3) bins, 8 to 60. ``like`` when there are none."""
+    x = np.asarray(values, dtype=np.float64)
+    x = x[np.isfinite(x) & ((x > 0) if like.log else True)]
+    if x.size == 0:
+        return like
+    lo, hi = float(x.min()), float(x.max())
+    floor = like.lo if lo >= like.lo else -math.inf  # never beyond the fixed bins where the data is not
+    ceiling = like.hi if hi <= like.hi else math.inf
+    if like.integer:
+        a, b = max(round(lo) - 1, math.ceil(floor)), min(round(hi) + 1, math.floor(ceiling))
+        return Bins(a - 0.5, b + 0.5, b - a + 1, like.unit, integer=True)
+    n = int(np.clip(np.ceil(2 * np.cbrt(x.size)), 8, 60))
+    if like.log:
+        a, b = math.log10(lo), math.log10(hi)
+        pad = max(0.05 * (b - a), 0.15)
+        return Bins(max(10 ** (a - pad), floor), min(10 ** (b + pad), ceiling), n, like.unit, log=True)
+    pad = 0.05 * (hi - lo) or (0.5 * abs(lo) or 1.0)  # one value: a range around it
+    return Bins(max(lo - pad, floor), min(hi + pad, ceiling), n, like.unit)
 
 
 def coco_class(visible_pixels: float) -> int:

@@ -40,8 +40,8 @@ def read_depth(path: Path) -> np.ndarray:
     return _read(dpt.read_dpt, path, "a Sintel .dpt file")
 
 
-def read_drone_mask(folder: Path | None, frame: int, shape: tuple[int, int]) -> np.ndarray | None:
-    """(H,W) bool, True on drone pixels, from training/instance_masks/<seq>/; None without masks."""
+def read_instance_ids(folder: Path | None, frame: int, shape: tuple[int, int]) -> np.ndarray | None:
+    """(H,W) drone id per pixel (0 = none) from training/instance_masks/<seq>/; None without masks."""
     if folder is None:
         return None
     path = folder / f"{frame_name(frame)}.png"
@@ -50,7 +50,13 @@ def read_drone_mask(folder: Path | None, frame: int, shape: tuple[int, int]) -> 
     ids = _read(masks.read_mask16, path, "a 16-bit instance-id PNG")
     if ids.shape != shape:
         raise StatsError(f"{path}: mask is {ids.shape[1]}x{ids.shape[0]}, expected {shape[1]}x{shape[0]}")
-    return ids != 0
+    return ids
+
+
+def read_drone_mask(folder: Path | None, frame: int, shape: tuple[int, int]) -> np.ndarray | None:
+    """(H,W) bool, True on drone pixels, from training/instance_masks/<seq>/; None without masks."""
+    ids = read_instance_ids(folder, frame, shape)
+    return None if ids is None else ids != 0
 
 
 @dataclass(frozen=True)
@@ -85,19 +91,35 @@ def _label(value) -> str:
     return str(value) if value not in (None, "", {}) else "unknown"
 
 
-def read_scene(path: Path | None) -> tuple[str, str]:
-    """(scene, lighting) from renders/<seq>/metadata.json: its "scene" (else recipe.scene.kind) and
-    the recipe's sun/sky settings; "unknown" where absent."""
+@dataclass(frozen=True)
+class RenderInfo:
+    """What renders/<seq>/metadata.json says about a sequence's variety."""
+
+    scene: str
+    lighting: str  # "key=value, ..." of the recipe's sun/sky settings, or "unknown"
+    lighting_settings: dict  # the same settings, by key
+    drones: dict  # drone id -> {"model": ..., "color": [r, g, b] or None}
+
+
+UNKNOWN_RENDER = RenderInfo("unknown", "unknown", {}, {})
+
+
+def read_render_info(path: Path | None) -> RenderInfo:
+    """Scene (its "scene", else recipe.scene.kind), lighting (the recipe's sun/sky settings) and drone
+    models and colours; "unknown" where absent."""
     if path is None:
-        return "unknown", "unknown"
+        return UNKNOWN_RENDER
     try:
         metadata = json.loads(path.read_text())
     except (OSError, ValueError) as exc:
         raise StatsError(f"{path}: unreadable render metadata ({exc}; expected JSON)") from None
-    recipe_scene = (metadata.get("recipe") or {}).get("scene")
+    recipe = metadata.get("recipe") or {}
+    colors = {d.get("name"): d.get("color") for d in recipe.get("drones") or [] if isinstance(d, dict)}
+    drones = {d["id"]: {"model": d.get("model"), "color": colors.get(d.get("name"))}
+              for d in metadata.get("drones") or [] if isinstance(d, dict) and "id" in d}
+    recipe_scene = recipe.get("scene")
     if not isinstance(recipe_scene, dict):
-        return _label(metadata.get("scene") or recipe_scene), "unknown"
-    lighting = ", ".join(
-        f"{key}={value}" for key, value in sorted(recipe_scene.items()) if any(w in key for w in LIGHTING_WORDS)
-    )
-    return _label(metadata.get("scene") or recipe_scene.get("kind")), _label(lighting)
+        return RenderInfo(_label(metadata.get("scene") or recipe_scene), "unknown", {}, drones)
+    settings = {key: value for key, value in sorted(recipe_scene.items()) if any(w in key for w in LIGHTING_WORDS)}
+    lighting = ", ".join(f"{key}={value}" for key, value in settings.items())
+    return RenderInfo(_label(metadata.get("scene") or recipe_scene.get("kind")), _label(lighting), settings, drones)

@@ -6,10 +6,12 @@ from __future__ import annotations
 import numpy as np
 
 from blendgen import __version__
+from blendgen.formats.flow_viz import SCALE_RULE
+from blendgen.stats.checks import check
 from blendgen.stats.collect import Accumulator, SequenceResult
 from blendgen.stats.histograms import (
-    COCO_CLASSES, COCO_LIMITS, DIRECTION_MIN_SPEED, FAST_FLOW, HISTOGRAMS, LUMINANCE_RANGE,
-    jensen_shannon, percentile, wasserstein,
+    COCO_CLASSES, COCO_LIMITS, DEPTH_RANGE, DIRECTION_MIN_SPEED, FAST_FLOW, FITTED, HISTOGRAMS, LUMINANCE_RANGE,
+    Bins, fitted_bins, jensen_shannon, percentile, wasserstein,
 )
 from blendgen.stats.layout import Dataset
 
@@ -25,15 +27,15 @@ def _mean(acc: Accumulator, key: str) -> float | None:
     return acc.sums[key] / n if n else None
 
 
-def range_keys(key: str) -> tuple[str, str]:
-    """Names of the summary numbers holding the LUMINANCE_RANGE percentiles of ``key``."""
-    return tuple(f"{key}_p{q:02.0f}" for q in LUMINANCE_RANGE)
+def range_keys(key: str, qs: tuple[float, ...] = LUMINANCE_RANGE) -> tuple[str, ...]:
+    """Names of the summary numbers holding the ``qs`` percentiles of ``key``."""
+    return tuple(f"{key}_p{q:02.0f}" for q in qs)
 
 
-def _percentiles(acc: Accumulator, key: str) -> dict:
+def _percentiles(acc: Accumulator, key: str, qs: tuple[float, ...] = LUMINANCE_RANGE) -> dict:
     counts = acc.hist.get(key)
     return {name: percentile(counts, HISTOGRAMS[key], q) if counts is not None else None
-            for name, q in zip(range_keys(key), LUMINANCE_RANGE)}
+            for name, q in zip(range_keys(key, qs), qs)}
 
 
 def numbers(acc: Accumulator) -> dict:
@@ -48,11 +50,14 @@ def numbers(acc: Accumulator) -> dict:
            if flow_pixels else None for limit in FAST_FLOW},
         "flow_speed_mean_drone": _mean(acc, "flow_speed_drone"),
         "flow_speed_mean_background": _mean(acc, "flow_speed_background"),
+        **_percentiles(acc, "flow_speed", (99.0,)),
+        "flow_viz_scale_px": acc.flow_scale.value() if flow_pixels else None,
         "luminance_mean": _mean(acc, "luminance"),
         **_percentiles(acc, "luminance"),
         "luminance_drone_mean": _mean(acc, "luminance_drone"),
         **_percentiles(acc, "luminance_drone"),
         "depth_median": percentile(depth, HISTOGRAMS["depth"], 50.0) if depth is not None else None,
+        **_percentiles(acc, "depth", DEPTH_RANGE),
         "annotations": annotations,
         "drone_distance_mean": _mean(acc, "drone_distance"),
         "drone_box_share_mean_percent": _mean(acc, "drone_box_share"),
@@ -66,15 +71,18 @@ def _round(values: np.ndarray) -> list[float]:
     return [float(f"{v:.10g}") for v in values]
 
 
+def _histogram(bins: Bins, counts: np.ndarray) -> dict:
+    return {"unit": bins.unit, "scale": "log10" if bins.log else "linear", "edges": _round(bins.edges()),
+            "counts": [int(c) for c in counts[1:-1]], "below": int(counts[0]), "above": int(counts[-1])}
+
+
 def histograms(acc: Accumulator) -> dict:
     """Every non-empty histogram: bin edges, in-range counts and the counts below and above."""
     out = {}
     for key, bins in HISTOGRAMS.items():
         if _total(acc, key) == 0:
             continue
-        counts = acc.hist[key]
-        out[key] = {"unit": bins.unit, "scale": "log10" if bins.log else "linear", "edges": _round(bins.edges()),
-                    "counts": [int(c) for c in counts[1:-1]], "below": int(counts[0]), "above": int(counts[-1])}
+        out[key] = _histogram(bins, acc.hist[key])
     coco = [acc.counts.get(f"coco_{c}", 0) for c in COCO_CLASSES]
     if sum(coco):
         out[COCO_KEY] = {"unit": "annotations", "classes": list(COCO_CLASSES),
@@ -82,10 +90,23 @@ def histograms(acc: Accumulator) -> dict:
     return out
 
 
+def fitted_histograms(results: list[list[SequenceResult]]) -> list[dict]:
+    """Per dataset, the FITTED statistics on bins fitted to the values of all the datasets, for the plots."""
+    out: list[dict] = [{} for _ in results]
+    for key in sorted(FITTED):
+        values = [[v for r in dataset for v in r.acc.values.get(key, [])] for dataset in results]
+        bins = fitted_bins([v for vs in values for v in vs], HISTOGRAMS[key])
+        for entry, vs in zip(out, values):
+            if vs:
+                entry[key] = _histogram(bins, bins.count(vs))
+    return out
+
+
 def _sequence(result: SequenceResult) -> dict:
     info = result.info
     return {"name": result.name, "frames": info["frames"], "resolutions": [f"{w}x{h}" for w, h in info["resolutions"]],
-            "scene": info["scene"], "lighting": info["lighting"], "drones": info["drones"], **numbers(result.acc)}
+            "scene": info["scene"], "lighting": info["lighting"], "lighting_settings": info["lighting_settings"],
+            "drones": info["drones"], "frames_without_drones": info["frames_without_drones"], **numbers(result.acc)}
 
 
 def dataset_entry(name: str, role: str, dataset: Dataset, results: list[SequenceResult]) -> dict:
@@ -93,6 +114,7 @@ def dataset_entry(name: str, role: str, dataset: Dataset, results: list[Sequence
     for result in results:  # always in sequence order: float sums come out the same for any --jobs
         merged.merge(result.acc)
     sequences = [_sequence(r) for r in results]
+    labelled = [s for s in sequences if s["frames_without_drones"] is not None]
     summary = {
         "sequences": len(results),
         "frames": sum(s["frames"] for s in sequences),
@@ -100,11 +122,15 @@ def dataset_entry(name: str, role: str, dataset: Dataset, results: list[Sequence
         "drones": sum(len(s["drones"]) for s in sequences),
         "scenes": sorted({s["scene"] for s in sequences}),
         "lighting": sorted({s["lighting"] for s in sequences}),
+        "drone_models": sorted({d["model"] for s in sequences for d in s["drones"] if d["model"] is not None}),
+        "frames_without_drones": sum(len(s["frames_without_drones"]) for s in labelled) if labelled else None,
         **numbers(merged),
     }
-    return {"name": name, "role": role, "path": str(dataset.root), "layout": dataset.layout,
-            "notes": list(dataset.notes), "summary": summary, "sequences": sequences,
-            "histograms": histograms(merged)}
+    entry = {"name": name, "role": role, "path": str(dataset.root), "layout": dataset.layout,
+             "notes": list(dataset.notes), "summary": summary, "sequences": sequences,
+             "histograms": histograms(merged)}
+    entry["warnings"] = check(entry)
+    return entry
 
 
 def compare(dataset: dict, reference: dict) -> dict:
@@ -140,6 +166,8 @@ def build(datasets: list[Dataset], results: list[list[SequenceResult]], pass_nam
         dataset_entry(name, "dataset" if i == 0 else "reference", dataset, seq_results)
         for i, (name, dataset, seq_results) in enumerate(zip(_names(datasets), datasets, results))
     ]
+    for entry, fitted in zip(entries, fitted_histograms(results)):
+        entry["fitted_histograms"] = fitted
     return {
         "tool": "blendgen stats",
         "blendgen_version": __version__,
@@ -152,6 +180,9 @@ def build(datasets: list[Dataset], results: list[list[SequenceResult]], pass_nam
             "luminance": "CIE L* of sRGB pixels (Rec. 709 Y); ranges are the "
                          f"{LUMINANCE_RANGE[0]:g}th-{LUMINANCE_RANGE[1]:g}th percentiles, interpolated in 1-L* bins",
             "drones": "annotation statistics use visible drones (visible_pixels > 0); COCO size by visible_pixels",
+            "fitted_histograms": "the drone statistics on bins fitted to the data of this report's datasets, "
+                                 "for its plots; compare reports on 'histograms'",
+            "flow_viz_scale_px": f"per sequence, the speed at which its flow colour images saturate: {SCALE_RULE}",
         },
         "datasets": entries,
         "comparisons": [compare(entries[0], reference) for reference in entries[1:]],

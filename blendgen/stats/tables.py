@@ -1,0 +1,110 @@
+"""What the report's tables say, as rows of readable strings: the summary per dataset, the sequences,
+the drones and the comparisons (units in the headers, "–" where there is no value)."""
+
+from __future__ import annotations
+
+from blendgen.stats import text
+from blendgen.stats.histograms import COCO_CLASSES
+from blendgen.stats.summary import range_keys
+
+# (label, summary key or keys, format): "%" = a share as a percentage, "n" = a count or a list, "size" = a list
+# of resolutions, a number = significant digits
+SUMMARY_ROWS = (
+    ("Sequences", ("sequences",), "n"),
+    ("Frames", ("frames",), "n"),
+    ("Resolutions (px)", ("resolutions",), "size"),
+    ("Drones (summed over sequences)", ("drones",), "n"),
+    ("Drone models", ("drone_models",), "n"),
+    ("Visible drone annotations", ("annotations",), "n"),
+    ("Frames without a visible drone", ("frames_without_drones",), "n"),
+    ("Scenes", ("scenes",), "n"),
+    ("Mean flow speed (px/frame)", ("flow_speed_mean",), 3),
+    ("99th-percentile flow speed (px/frame)", ("flow_speed_p99",), 3),
+    ("Pixels faster than 10 px/frame", ("flow_share_faster_than_10",), "%"),
+    ("Pixels faster than 40 px/frame", ("flow_share_faster_than_40",), "%"),
+    ("Mean flow speed, drone / background (px/frame)", ("flow_speed_mean_drone", "flow_speed_mean_background"), 3),
+    ("Mean L* [5th, 95th percentile]", ("luminance_mean", *range_keys("luminance")), 3),
+    ("Mean L* of drone pixels [5th, 95th percentile]", ("luminance_drone_mean", *range_keys("luminance_drone")), 3),
+    ("Median depth (m)", ("depth_median",), 3),
+    ("Mean drone distance (m)", ("drone_distance_mean",), 3),
+    ("Mean box area (% of image)", ("drone_box_share_mean_percent",), 3),
+    ("Mean drone speed relative to the camera (m/s)", ("drone_relative_speed_mean",), 3),
+    ("COCO small / medium / large (annotations)", tuple(f"coco_{c}" for c in COCO_CLASSES), "n"),
+)
+SEQUENCE_HEADER = ("Sequence", "Frames", "Resolution (px)", "Scene", "Lighting", "Drones", "Visible annotations",
+                   "Frames without drones", "Mean / 99th-pct. flow speed (px/frame)",
+                   "Pixels > 10 px/frame", "Mean L*, image / drones", "Median depth (m)",
+                   "Mean drone distance (m)", "Flow colour scale (px/frame)")
+DRONE_HEADER = ("Sequence", "Drone (id)", "Model", "Colour", "Frames visible (of all)", "Visible pixels (px)",
+                "Box w×h, smallest – largest (px)", "COCO small / medium / large", "Distance (m)",
+                "Speed rel. camera (m/s)", "Occlusion, mean / max", "Truncation, max")
+
+
+def _one(value, fmt) -> str:
+    if isinstance(value, list):
+        return ", ".join(resolution(v) if fmt == "size" else str(v) for v in value) or text.NONE
+    if fmt == "%":
+        return text.share(value)
+    return text.number(value) if fmt in ("n", "size") or isinstance(value, int) else text.number(value, fmt)
+
+
+def resolution(size: str) -> str:
+    """"160x120" as "160×120"."""
+    return size.replace("x", "×")
+
+
+def cell(summary: dict, keys: tuple[str, ...], fmt) -> str:
+    """One summary-table cell: a value, "a / b", or "mean [low, high]"."""
+    values = [_one(summary.get(k), fmt) for k in keys]
+    if set(values) == {text.NONE}:
+        return text.NONE
+    if len(keys) == 3 and fmt != "n":
+        return f"{values[0]} [{values[1]}, {values[2]}]"
+    return " / ".join(values)
+
+
+def summary_rows(datasets: list[dict]) -> list[tuple[str, ...]]:
+    """SUMMARY_ROWS for each dataset, with the sequences' lighting set-ups after the scenes."""
+    rows = []
+    for label, keys, fmt in SUMMARY_ROWS:
+        rows.append((label, *[cell(e["summary"], keys, fmt) for e in datasets]))
+        if keys == ("scenes",):
+            rows.append(("Lighting", *["; ".join(sorted({lighting(s) for s in e["sequences"]})) for e in datasets]))
+    return rows
+
+
+def comparison_rows(comparison: dict) -> list[tuple[str, str, str, str]]:
+    return [(text.words(key), text.number(s["jsd"], 3), text.number(s["emd"], 4),
+             s["emd_unit"] if s["emd"] is not None else "") for key, s in comparison["statistics"].items()]
+
+
+
+
+def lighting(sequence: dict) -> str:
+    return text.lighting(sequence["lighting_settings"]) if sequence["lighting_settings"] else sequence["lighting"]
+
+
+def sequence_row(s: dict) -> tuple[str, ...]:
+    empty = s["frames_without_drones"]
+    return (s["name"], text.number(s["frames"]), ", ".join(map(resolution, s["resolutions"])) or text.NONE,
+            s["scene"], lighting(s), text.number(len(s["drones"])), text.number(s["annotations"]),
+            text.NONE if empty is None else text.number(len(empty)),
+            f"{text.number(s['flow_speed_mean'])} / {text.number(s['flow_speed_p99'])}"
+            if s["flow_speed_mean"] is not None else text.NONE,
+            text.share(s["flow_share_faster_than_10"]),
+            f"{text.number(s['luminance_mean'])} / {text.number(s['luminance_drone_mean'])}"
+            if s["luminance_mean"] is not None else text.NONE,
+            text.number(s["depth_median"]), text.number(s["drone_distance_mean"]), text.number(s["flow_viz_scale_px"]))
+
+
+def drone_row(sequence: dict, d: dict) -> tuple[str, ...]:
+    """DRONE_HEADER's cells; the colour cell is the recipe colour as CSS hex (or "–")."""
+    coco = " / ".join(text.number(d["coco"][c]) for c in COCO_CLASSES)
+    occlusion = text.NONE if d["occlusion_mean"] is None else \
+        f"{text.share(d['occlusion_mean'], 2)} / {text.share(d['occlusion_max'], 2)}"
+    name = f"{d['name']} ({d['id']})" if d["name"] else str(d["id"])
+    return (sequence["name"], name, d["model"] or text.NONE, text.color(d["color"]) or text.NONE,
+            f"{d['frames_visible']} / {sequence['frames']} ({text.share(d['visible_share'], 2)})",
+            text.span(d["visible_pixels"]), f"{text.box(d['box_smallest'])} – {text.box(d['box_largest'])}"
+            if d["box_smallest"] else text.NONE, coco, text.span(d["distance"], digits=3),
+            text.span(d["relative_speed"]), occlusion, text.share(d["truncation_max"], 2))
