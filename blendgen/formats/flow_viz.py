@@ -75,9 +75,10 @@ class FlowScale:
 
     def add_speeds(self, speed: np.ndarray) -> None:
         """Count speeds (px/frame); non-finite ones (unknown flow) are left out."""
-        speed = np.asarray(speed, dtype=np.float64).ravel()
-        step = np.searchsorted(SCALE_STEPS, speed[np.isfinite(speed)], side="left")
-        self.counts += np.bincount(step, minlength=len(SCALE_STEPS) + 1)
+        speed = np.asarray(speed).ravel()
+        # NaN and inf sort above every step: counted in the last bin, then taken back out (faster than a mask)
+        self.counts += np.bincount(np.searchsorted(SCALE_STEPS, speed, side="left"), minlength=len(SCALE_STEPS) + 1)
+        self.counts[-1] -= np.count_nonzero(~np.isfinite(speed))
 
     def add(self, flow: np.ndarray) -> None:
         flow = np.asarray(flow, dtype=np.float32)

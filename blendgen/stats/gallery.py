@@ -143,9 +143,9 @@ def _sequence(seq: Sequence, entry: dict, out_dir: Path, written: set[Path]) -> 
     labels = read_objects(seq.objects) if seq.objects else None
     drones = entry["drones"]
     colors = {d["id"]: (255 * np.array(PALETTE(i % PALETTE.N)[:3])).astype(np.uint8) for i, d in enumerate(drones)}
-    near, far = entry.get("depth_p01"), entry.get("depth_p99")
+    near, far = entry["depth_p01"], entry["depth_p99"]
     gallery = GallerySequence(
-        name=seq.name, size=size, zoom=_zoom(size[0]), flow_scale=entry.get("flow_viz_scale_px"),
+        name=seq.name, size=size, zoom=_zoom(size[0]), flow_scale=entry["flow_viz_scale_px"],
         depth_range=(near, max(far, near * 1.01)) if near and far else None,
         drones=[(d["id"], d["name"] or str(d["id"]), "#" + bytes(colors[d["id"]]).hex()) for d in drones],
         frames=[])

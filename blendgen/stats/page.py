@@ -31,8 +31,8 @@ nav.contents{background:var(--soft);border:1px solid var(--line);border-radius:6
 nav.contents ol{margin:4px 0;padding-left:20px;columns:2}nav.contents ol ol{columns:1}
 table{border-collapse:collapse;width:100%;margin:8px 0;font-size:13px;font-variant-numeric:tabular-nums}
 .scroll{overflow-x:auto}
-th,td{padding:4px 8px;border-bottom:1px solid var(--line);text-align:left;vertical-align:top;
-overflow-wrap:break-word}td.path{overflow-wrap:anywhere}td.color{white-space:nowrap;font-size:12px}
+th,td{padding:4px 6px;border-bottom:1px solid var(--line);text-align:left;vertical-align:top;
+overflow-wrap:break-word}td.path{overflow-wrap:anywhere}td.wide{min-width:10em}td.color{white-space:nowrap;font-size:12px}
 th{background:var(--soft);font-weight:600}td.n{text-align:right}tbody tr:hover{background:#f0f6ff}
 table.summary{width:auto;min-width:60%}table.summary th+th{text-align:right}
 table.summary td:first-child{padding-right:32px}
@@ -70,9 +70,10 @@ def _numeric(value: str) -> bool:
     return bool(re.fullmatch(r"[-–\d.,%/ \[\]×]+", value)) and any(c.isdigit() for c in value)
 
 
-def table(header, rows, css: str = "", swatch: int | None = None, path: int | None = None) -> str:
+def table(header, rows, css: str = "", swatch: int | None = None, path: int | None = None,
+          wide: int | None = None) -> str:
     """An HTML table; numeric cells right-aligned; column ``swatch`` holds CSS colours shown as swatches,
-    column ``path`` file paths (broken anywhere)."""
+    column ``path`` file paths (broken anywhere), column ``wide`` longer text (kept from narrowing)."""
     head = "".join(f"<th>{_e(h)}</th>" for h in header)
     body = []
     for row in rows:
@@ -81,8 +82,8 @@ def table(header, rows, css: str = "", swatch: int | None = None, path: int | No
             if i == swatch and value.startswith("#"):
                 cells.append(f'<td class="color"><span class="swatch" style="background:{_e(value)}"></span>'
                              f"{_e(value)}</td>")
-            elif i == path:
-                cells.append(f'<td class="path">{_e(value)}</td>')
+            elif i in (path, wide):
+                cells.append(f'<td class="{"path" if i == path else "wide"}">{_e(value)}</td>')
             else:
                 cells.append(f'<td class="n">{_e(value)}</td>' if _numeric(value) else f"<td>{_e(value)}</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")
@@ -201,7 +202,7 @@ def render(doc: dict, rendered: list[Rendered], sequences: list[GallerySequence]
     for i, entry in enumerate(datasets):
         suffix = f" of {entry['name']}" if len(datasets) > 1 else ""
         page.section(_slug("sequences", str(i), entry["name"]), "Sequences" + suffix,
-                     table(SEQUENCE_HEADER, [sequence_row(s) for s in entry["sequences"]], "sequences"))
+                     table(SEQUENCE_HEADER, [sequence_row(s) for s in entry["sequences"]], "sequences", wide=4))
     drones = [drone_row(s, d) for s in main["sequences"] for d in s["drones"]]
     if drones:
         page.section("drones", "Drones", "<p>One row per drone and sequence, over the frames in which it is "

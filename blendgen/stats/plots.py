@@ -12,10 +12,10 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
-from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter
 
 from blendgen.stats import text
-from blendgen.stats.histograms import COCO_CLASSES, COCO_LIMITS, LUMINANCE_RANGE
+from blendgen.stats.histograms import COCO_CLASSES, COCO_LIMITS, HISTOGRAMS, LUMINANCE_RANGE
 from blendgen.stats.summary import COCO_KEY, range_keys
 
 SECTIONS = {"flow": "Optical flow", "image": "Images", "depth": "Depth", "drones": "Drones"}
@@ -158,12 +158,17 @@ def _histogram(doc: dict, plot: Plot) -> Rendered | None:
     fig = _figure()
     ax = fig.subplots()
     log_x = curves[0][3]["scale"] == "log10"  # every curve of a plot has the same bins
-    for i, entry, key, hist in curves:
+    integer = HISTOGRAMS[plot.keys[0]].integer
+    for k, (i, entry, key, hist) in enumerate(curves):
         edges, counts = np.asarray(hist["edges"]), np.asarray(hist["counts"], dtype=float)
         y = counts / counts.sum()
         if plot.log_y:
             y[y == 0] = np.nan  # empty bins leave gaps on a log axis
         label = entry["name"] + (f": {CURVE_LABELS[key]}" if len(plot.keys) > 1 else "")
+        if integer:  # one bar per value
+            width = 0.8 / len(curves)
+            ax.bar(edges[:-1] + 0.1 + (k + 0.5) * width, y, width, color=f"C{i}", label=label)
+            continue
         ax.stairs(y, edges, color=f"C{i}", linestyle="-" if key == plot.keys[0] else "--", label=label,
                   linewidth=1.3, fill=not plot.log_y and len(curves) == 1, alpha=1.0 if plot.log_y else 0.8)
     ax.set_xscale("log" if log_x else "linear")
@@ -171,6 +176,8 @@ def _histogram(doc: dict, plot: Plot) -> Rendered | None:
         ax.set_xlim(*_data_limits(curves, log_x))
     if log_x:
         _log_ticks(ax, *ax.get_xlim())
+    if integer:
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     if plot.name == "drone_box_area":
         for limit in COCO_LIMITS:
             ax.axvline(limit, color="0.4", linestyle=":", linewidth=1)

@@ -32,9 +32,9 @@ SUMMARY_ROWS = (
     ("COCO small / medium / large (annotations)", tuple(f"coco_{c}" for c in COCO_CLASSES), "n"),
 )
 SEQUENCE_HEADER = ("Sequence", "Frames", "Resolution (px)", "Scene", "Lighting", "Drones", "Visible annotations",
-                   "Frames without drones", "Mean / 99th-pct. flow speed (px/frame)",
-                   "Pixels > 10 px/frame", "Mean L*, image / drones", "Median depth (m)",
-                   "Mean drone distance (m)", "Flow colour scale (px/frame)")
+                   "Frames without drones", "Flow speed, mean / p99 (px/frame)", "Pixels > 10 px/frame",
+                   "Mean L*, image / drones", "Median depth (m)", "Mean drone distance (m)",
+                   "Flow colour scale (px/frame)")
 DRONE_HEADER = ("Sequence", "Drone (id)", "Model", "Colour", "Frames visible (of all)", "Visible pixels (px)",
                 "Box w×h, smallest – largest (px)", "COCO small / medium / large", "Distance (m)",
                 "Speed rel. camera (m/s)", "Occlusion, mean / max", "Truncation, max")
@@ -85,10 +85,11 @@ def lighting(sequence: dict) -> str:
 
 
 def sequence_row(s: dict) -> tuple[str, ...]:
-    empty = s["frames_without_drones"]
+    empty = s["frames_without_drones"]  # None: no labels
+    labelled = (text.number(len(s["drones"])), text.number(s["annotations"]), text.number(len(empty))) \
+        if empty is not None else (text.NONE,) * 3
     return (s["name"], text.number(s["frames"]), ", ".join(map(resolution, s["resolutions"])) or text.NONE,
-            s["scene"], lighting(s), text.number(len(s["drones"])), text.number(s["annotations"]),
-            text.NONE if empty is None else text.number(len(empty)),
+            s["scene"], lighting(s), *labelled,
             f"{text.number(s['flow_speed_mean'])} / {text.number(s['flow_speed_p99'])}"
             if s["flow_speed_mean"] is not None else text.NONE,
             text.share(s["flow_share_faster_than_10"]),
