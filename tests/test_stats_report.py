@@ -83,14 +83,20 @@ def test_gallery_masks_and_boxes_are_the_datasets_own(dataset):
             assert not np.any(colored & ~pixels[drone] & ~outlines[drone])
 
 
+def _unavailable(message: str) -> None:
+    if os.environ.get("CI"):
+        pytest.fail(message + ": CI must run this test")
+    pytest.skip(message)
+
+
 def _chrome(profile: Path):
     if not (CHROMIUM.exists() and CHROMEDRIVER.exists()):
-        message = "needs Debian's chromium and chromium-driver (apt-get install chromium chromium-driver)"
-        if os.environ.get("CI"):
-            pytest.fail(message + ": CI must run this test")
-        pytest.skip(message)
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
+        _unavailable("needs Debian's chromium and chromium-driver (apt-get install chromium chromium-driver)")
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError:
+        _unavailable("needs selenium (the test extra: pip install -e '.[test]')")
 
     options = webdriver.ChromeOptions()
     options.binary_location = str(CHROMIUM)  # both paths given: Selenium Manager downloads nothing
@@ -123,9 +129,9 @@ return {
 
 
 def test_report_in_a_headless_browser(dataset, tmp_path):
+    driver = _chrome(tmp_path / "profile")
     from selenium.webdriver.support.ui import WebDriverWait
 
-    driver = _chrome(tmp_path / "profile")
     try:
         driver.get((dataset / "stats" / "report.html").as_uri())
         WebDriverWait(driver, 30).until(lambda d: d.execute_script(
