@@ -1,6 +1,8 @@
 """Shared fixtures: tiny recipes written to temporary folders, rendered with the real bpy."""
 
+import importlib
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -9,6 +11,14 @@ import pytest
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
+
+
+def loader(module: str):
+    """Import ``module`` of the loaders extra (torch, torchvision, ultralytics): skipped where it is not
+    installed, unless BLENDGEN_LOADERS=1 (``make test LOADERS=1``, as CI runs), where it must be."""
+    if os.environ.get("BLENDGEN_LOADERS") == "1":
+        return importlib.import_module(module)
+    return pytest.importorskip(module, reason="the loaders extra is not installed (make test LOADERS=1)")
 
 
 def tiny_recipe(name="tiny", **changes):

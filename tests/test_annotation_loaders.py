@@ -14,7 +14,7 @@ from pycocotools.coco import COCO
 
 from blendgen.export import export_dataset
 from blendgen.formats.masks import read_mask16
-from conftest import blendgen, drone_ids, tiny_recipe, write_recipe
+from conftest import blendgen, drone_ids, loader, tiny_recipe, write_recipe
 from evaluators import motmetrics_scores, trackeval_scores
 
 pytestmark = pytest.mark.render
@@ -86,7 +86,7 @@ def test_coco_images_resolve_under_the_dataset_root_and_masks_decode_to_the_inst
 
 
 def test_torchvision_coco_detection_reads_the_same_root(dataset):
-    datasets = pytest.importorskip("torchvision.datasets")
+    datasets = loader("torchvision.datasets")
     root, _ = dataset
     coco = datasets.CocoDetection(root=str(root), annFile=str(root / "annotations" / "coco_instances.json"))
     image, targets = coco[len(coco) - 1]
@@ -100,7 +100,7 @@ def ultralytics_offline(monkeypatch, tmp_path):
     check_det_dataset (no part of the dataset check), returns None as it does when the download fails."""
     monkeypatch.setenv("YOLO_OFFLINE", "1")
     monkeypatch.setenv("YOLO_CONFIG_DIR", str(tmp_path / "config"))
-    utils = pytest.importorskip("ultralytics.data.utils")
+    utils = loader("ultralytics.data.utils")
     monkeypatch.setattr(utils, "check_font", lambda font: None)
     return utils
 

@@ -13,19 +13,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-datasets = pytest.importorskip("torchvision.datasets")
+from analytic import predicted_depth
+from blendgen.conventions import frame_name
+from blendgen.export.dataset import write_annotations
+from blendgen.export.source import RenderedSequence
+from blendgen.exr import read_passes
+from blendgen.formats.dpt import read_dpt
+from blendgen.formats.flo import read_flo
+from blendgen.formats.kitti import read_kitti_flow
+from blendgen.formats.masks import read_mask8, read_png_rgb
+from blendgen.formats.pfm import read_pfm
+from conftest import blendgen, loader, tiny_recipe, write_recipe
 
-from analytic import predicted_depth  # noqa: E402
-from blendgen.conventions import frame_name  # noqa: E402
-from blendgen.export.dataset import write_annotations  # noqa: E402
-from blendgen.export.source import RenderedSequence  # noqa: E402
-from blendgen.exr import read_passes  # noqa: E402
-from blendgen.formats.dpt import read_dpt  # noqa: E402
-from blendgen.formats.flo import read_flo  # noqa: E402
-from blendgen.formats.kitti import read_kitti_flow  # noqa: E402
-from blendgen.formats.masks import read_mask8, read_png_rgb  # noqa: E402
-from blendgen.formats.pfm import read_pfm  # noqa: E402
-from conftest import blendgen, tiny_recipe, write_recipe  # noqa: E402
+datasets = loader("torchvision.datasets")
 
 pytestmark = pytest.mark.render
 
