@@ -1,17 +1,24 @@
-# `make demo` and `make test` do all set-up on a fresh machine (Python 3.11 on Linux).
-# BPY picks the Blender (bpy wheel) version: 5.0.1 by default, e.g. `make test BPY=4.5.15` for 4.5 LTS.
-PYTHON ?= python3.11
-BPY ?= 5.0.1
-VENV ?= $(if $(filter 5.0.1,$(BPY)),.venv,.venv-bpy$(BPY))
+# `make demo` and `make test` do all set-up on a fresh machine (Linux with Python 3.13; 3.11 for Blender 4.5).
+# BPY picks the Blender (bpy wheel) version: 5.3.1 by default, e.g. `make test BPY=4.5.17` for 4.5 LTS.
+# Each bpy wheel takes one Python: 3.11 up to Blender 5.0, 3.13 from 5.1 (PYTHON=... overrides it).
+DEFAULT_BPY := 5.3.1
+BPY ?= $(DEFAULT_BPY)
+PYTHON ?= $(if $(filter 4.% 5.0 5.0.%,$(BPY)),python3.11,python3.13)
+VENV ?= $(if $(filter $(DEFAULT_BPY),$(BPY)),.venv,.venv-bpy$(BPY))
 STAMP := $(VENV)/.installed
 DEMO := out/demo
+# pyenv's python3.X shims answer only for selected versions: select the installed 3.13 and 3.11
+ifneq ($(shell command -v pyenv),)
+export PYENV_VERSION ?= $(shell pyenv versions --bare | grep -E '^3\.1[13]\.[0-9]+$$' | sort -rV | paste -sd:)
+endif
 
 .PHONY: install demo test clean
 
 install: $(STAMP)
+	@echo "blendgen is installed in $(VENV); activate it with: . $(VENV)/bin/activate"
 
 $(STAMP): pyproject.toml Makefile
-	$(PYTHON) -m venv $(VENV)
+	$(PYTHON) -m venv --clear $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -e '.[test]' 'bpy==$(BPY)'
 	touch $@
@@ -19,6 +26,7 @@ $(STAMP): pyproject.toml Makefile
 demo: $(STAMP)
 	$(VENV)/bin/blendgen render recipes/demo.yaml -o $(DEMO)
 	$(VENV)/bin/blendgen stats $(DEMO)
+	@echo "the demo dataset is in $(DEMO); activate the environment with: . $(VENV)/bin/activate"
 
 test: $(STAMP)
 	$(VENV)/bin/python -m pytest -q

@@ -1,4 +1,4 @@
-"""``blendgen`` command line: validate, render, batch, export, stats, drone import."""
+"""``blendgen`` command line: validate, render, batch, export, stats, drone import, setup-blender."""
 
 from __future__ import annotations
 
@@ -124,6 +124,13 @@ def _drone_import(args):
     return 0
 
 
+def _setup_blender(args):
+    from blendgen.blender.bundled_python import set_up
+
+    print(set_up(args.blender, args.python))
+    return 0
+
+
 def build_parser():
     parser = _Parser(prog="blendgen", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -164,6 +171,13 @@ def build_parser():
     drone_import.add_argument("--up", choices=["y", "z"], help="the file's up axis (default y for glTF, else z)")
     drone_import.add_argument("--propellers", default="*prop*", help="glob on part names (default *prop*)")
     drone_import.set_defaults(run=_drone_import)
+
+    setup = commands.add_parser("setup-blender", help="install PyYAML into an official Blender's Python "
+                                "(for blender -b -P blendgen/blender/entry.py)")
+    interpreter = setup.add_mutually_exclusive_group(required=True)
+    interpreter.add_argument("blender", nargs="?", type=Path, help="the Blender binary")
+    interpreter.add_argument("--python", type=Path, help="or its Python executable itself")
+    setup.set_defaults(run=_setup_blender)
     return parser
 
 

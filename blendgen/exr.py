@@ -65,7 +65,8 @@ def read_passes(path: str | os.PathLike, layer: str | None = None) -> Passes:
     """Read Depth, Vector and Object Index from a Blender multilayer EXR.
 
     ``layer`` picks the view layer; by default the single layer that has a Depth pass (blendgen's
-    ``data`` layer; the ``beauty`` layer holds Combined alone). A missing Vector pass gives None.
+    ``data`` layer; the ``beauty`` layer holds Combined, from Blender 5.1 on a Vector pass too). A missing
+    Vector pass gives None.
     """
     passes: dict[str, dict[str, dict[str, np.ndarray]]] = {}
     for name, pixels in _open(path).items():

@@ -4,8 +4,12 @@ import contextlib
 import io
 
 import motmetrics as mm
+import numpy as np
 from pycocotools.coco import COCO
 from pycocotools.cocoeval import COCOeval
+
+if not hasattr(np, "asfarray"):  # NumPy 2 removed it; motmetrics 1.4.0, the latest release, still calls it
+    np.asfarray = lambda a, dtype=np.float64: np.asarray(a, dtype=dtype)  # the fix motmetrics made upstream
 
 
 def coco_self_ap(path, iou_type):

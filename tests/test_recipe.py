@@ -14,13 +14,12 @@ from pathlib import Path
 import pytest
 import yaml
 
-from blendgen.recipe import RecipeError, load_recipe, miniyaml
+from blendgen.recipe import RecipeError, load_recipe
 from blendgen.recipe.yamlio import load_yaml
 
 REPO = Path(__file__).resolve().parents[1]
 DEMO = REPO / "recipes" / "demo.yaml"
 YAML_FILES = sorted(p for folder in ("recipes", "trajectories", "scenes") for p in (REPO / folder).glob("*.yaml"))
-BACKENDS = ["pyyaml", "miniyaml"]
 
 MINIMAL = """\
 name: t
@@ -236,7 +235,6 @@ def test_missing_recipe_and_non_mapping(tmp_path):
     assert error_of(write(tmp_path, "seed: 1\n")).endswith("r.yaml:1: name: required key is missing")
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("text, line, words", [
     ("camera:\n  position: [0, 1, 2]\n   look_at: [0, 0, 0]\n", 8, ""),
     ("camera:\n\tfov: 50\n", 7, ""),
@@ -246,10 +244,7 @@ def test_missing_recipe_and_non_mapping(tmp_path):
     ("render: - 1\n", 6, ""),
     ("scene:\n  kind: \"field\" x\n", 7, ""),
 ])
-def test_bad_yaml_syntax(tmp_path, monkeypatch, backend, text, line, words):
-    import blendgen.recipe.yamlio as yamlio
-
-    monkeypatch.setattr(yamlio, "BACKEND", backend)
+def test_bad_yaml_syntax(tmp_path, text, line, words):
     msg = error_of(write(tmp_path, MINIMAL + text))
     assert re.fullmatch(re.escape(str(tmp_path / "r.yaml")) + r":\d+: invalid YAML: .+", msg), msg
     if line is not None:
@@ -257,12 +252,11 @@ def test_bad_yaml_syntax(tmp_path, monkeypatch, backend, text, line, words):
     assert words in msg
 
 
-# --- the two YAML loaders agree ------------------------------------------------------------
+# --- what the YAML reader gives ------------------------------------------------------------
 
 @pytest.mark.parametrize("path", YAML_FILES, ids=lambda p: p.name)
-def test_loaders_agree_on_repo_files(path):
-    assert load_yaml(path, "miniyaml") == load_yaml(path, "pyyaml")
-    assert load_yaml(path, "pyyaml")[0] == yaml.safe_load(path.read_text())
+def test_repo_files_read_as_pyyaml_reads_them(path):
+    assert load_yaml(path)[0] == yaml.safe_load(path.read_text())
 
 
 TRICKY = r"""# a leading comment
@@ -314,11 +308,11 @@ keys:
 """
 
 
-def test_loaders_agree_on_tricky_document(tmp_path):
+def test_tricky_document_data_and_lines(tmp_path):
     path = tmp_path / "tricky.yaml"
     path.write_text(TRICKY)
-    data, lines = load_yaml(path, "pyyaml")
-    assert load_yaml(path, "miniyaml") == (data, lines)
+    data, lines = load_yaml(path)
+    assert data == yaml.safe_load(TRICKY)
     assert data["name"] == 'tricky "one"\t\u00e9A' and data["single"] == "it's # not a comment"
     assert data["ints"] == [0, -1, 2, 15, 31, -5, 1000, 90, 45000]
     assert data["strings"][:3] == ["1e3", "-.5", "0o17"]
@@ -327,46 +321,20 @@ def test_loaders_agree_on_tricky_document(tmp_path):
     assert lines[()] == 3 and lines[("keys", "null_value")] == 45
 
 
-SCALARS = ["1", "-1", "+1", "0", "-0", "007", "08", "0x1F", "0b101", "1_000", "1__2", "0_", "1:30",
-           "1:60", "12:30:00", "1.5", "-1.5", "1.", "0.", ".5", "-.5", "+.5", "1e5", "1.0e5", "1.0e+5",
-           "1.0E-5", "1.e+5", "1_0.5", "190:20:30.15", ".inf", "-.inf", "+.INF", ".Inf", "inf", "nan",
-           "yes", "Yes", "YES", "yEs", "no", "on", "Off", "y", "n", "true", "True", "TRUE", "tRUE",
-           "false", "null", "Null", "NULL", "nULL", "~", "", "abc", "1.2.3", "- x", "a b", "0o17",
-           "-0x1f", "+0b1", "12e", "0.1_2", "1:2:3.5", "._5", "-1_000.5e+3"]
+# --- in an official Blender's Python: the standard library and PyYAML -----------------------
 
-
-@pytest.mark.parametrize("scalar", SCALARS)
-def test_plain_scalars_resolve_like_pyyaml(scalar):
-    text = f"v: {scalar}\n" if scalar != "- x" else "v: '- x'\n"
-    expected = yaml.safe_load(text)["v"]
-    got = miniyaml.parse(text)[0]["v"]
-    if isinstance(expected, float) and math.isnan(expected):
-        assert isinstance(got, float) and math.isnan(got)
-    else:
-        assert (type(got), got) == (type(expected), expected)
-
-
-def test_nan_scalars():
-    got = miniyaml.parse("v: [.nan, .NaN, .NAN]\n")[0]["v"]
-    assert all(isinstance(v, float) and math.isnan(v) for v in got)
-
-
-# --- without PyYAML (as in an official Blender's Python) -----------------------------------
-
-NO_YAML_SCRIPT = """
+ONLY_YAML_SCRIPT = """
 import json, sys
-sys.path[:] = [p for p in sys.path if p and "-packages" not in p]
-sys.path.insert(0, sys.argv[1])
-sys.modules["yaml"] = None  # make sure PyYAML cannot be imported
-from blendgen.recipe import load_recipe, yamlio
-assert yamlio.BACKEND == "miniyaml", yamlio.BACKEND
+sys.path += sys.argv[1:3]  # the repository and a folder holding only PyYAML
+from blendgen.recipe import load_recipe
 assert "numpy" not in sys.modules and "bpy" not in sys.modules
-print(json.dumps(load_recipe(sys.argv[2], {"frames": 5})))
+print(json.dumps(load_recipe(sys.argv[3], {"frames": 5})))
 """
 
 
-def test_stdlib_loader_without_pyyaml():
-    proc = subprocess.run([sys.executable, "-I", "-S", "-c", NO_YAML_SCRIPT, str(REPO), str(DEMO)],
+def test_recipes_load_with_the_standard_library_and_pyyaml_only(tmp_path):
+    (tmp_path / "yaml").symlink_to(Path(yaml.__file__).parent)
+    proc = subprocess.run([sys.executable, "-I", "-S", "-c", ONLY_YAML_SCRIPT, str(REPO), str(tmp_path), str(DEMO)],
                           capture_output=True, text=True, timeout=60, cwd="/")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout) == load_recipe(DEMO, {"frames": 5})

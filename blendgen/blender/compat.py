@@ -1,4 +1,4 @@
-"""The few API differences between Blender 4.5 LTS and 5.0 that blendgen touches."""
+"""The few API and behaviour differences between Blender 4.5 LTS and 5.x that blendgen touches."""
 
 import bpy
 from bpy_extras import anim_utils
@@ -26,10 +26,18 @@ def use_world_nodes(world):
         world.use_nodes = True
 
 
+def keep_motion_vectors(first_layer):
+    """Cycles from 5.1 on (seen in 5.3.1; 4.5 and 5.0 are fine) syncs the camera's and objects' motion only
+    when the first view layer it renders has a Vector pass: otherwise a later layer's Vector pass holds each
+    pixel's own raster position instead of its motion. A Vector pass in the first layer too keeps it right."""
+    if bpy.app.version >= (5, 1, 0):
+        first_layer.use_pass_vector = True
+
+
 def use_multilayer_exr(image_settings):
     """Lossless multilayer EXR holding every enabled pass: colour (Combined) in half float, which
-    Blender 4.5 and 5.0 apply to colour passes only; Depth, Vector and Object Index stay float32."""
-    if hasattr(image_settings, "media_type"):  # Blender 5.0
+    Blender 4.5 and 5 apply to colour passes only; Depth, Vector and Object Index stay float32."""
+    if hasattr(image_settings, "media_type"):  # Blender 5
         image_settings.media_type = "MULTI_LAYER_IMAGE"
     image_settings.file_format = "OPEN_EXR_MULTILAYER"
     image_settings.color_depth = "16"
@@ -47,12 +55,12 @@ def use_png(image_settings):
 
 
 # the physical Sky Texture model of each version, with its radiance relative to 4.5's NISHITA
-# (5.0's multiple-scattering sky is about twice as bright at the same strength)
+# (Blender 5's multiple-scattering sky is about twice as bright at the same strength)
 PHYSICAL_SKIES = {"MULTIPLE_SCATTERING": 2.0, "NISHITA": 1.0}
 
 
 def use_physical_sky(sky_node):
-    """Switch a Sky Texture node to the physical model ('MULTIPLE_SCATTERING' in 5.0, 'NISHITA' in 4.5);
+    """Switch a Sky Texture node to the physical model ('MULTIPLE_SCATTERING' in 5, 'NISHITA' in 4.5);
     returns the strength factor that makes it as bright as 4.5's NISHITA."""
     available = {item.identifier for item in sky_node.bl_rna.properties["sky_type"].enum_items}
     sky_node.sky_type = next(t for t in PHYSICAL_SKIES if t in available)

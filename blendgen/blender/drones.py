@@ -51,6 +51,17 @@ def link_collection(library_path, name):
     return target.collections[0]
 
 
+def override_collection(scene, linked):
+    """A fully editable library override of the linked collection and its objects, in the scene.
+
+    Blender overrides only directly linked data; 5.1 and later count a collection that nothing local uses
+    yet as indirectly linked and make nothing of it. The scene holds the linked collection meanwhile."""
+    scene.collection.children.link(linked)
+    override = linked.override_hierarchy_create(scene, bpy.context.view_layer, do_fully_editable=True)
+    scene.collection.children.unlink(linked)
+    return override
+
+
 def library_name(obj):
     return obj.override_library.reference.name
 
@@ -59,7 +70,7 @@ def add_drone(scene, spec, drone_id, first_index, library_path, collection_name,
     """Link ``collection_name`` from ``library_path`` as drone ``drone_id`` under a flying root empty;
     its mesh parts get the Object Indices first_index, first_index + 1, ..."""
     linked = link_collection(library_path, collection_name)
-    override = linked.override_hierarchy_create(scene, bpy.context.view_layer, do_fully_editable=True)
+    override = override_collection(scene, linked)
     root = bpy.data.objects.new(f"drone_{spec['name']}", None)
     root.empty_display_size = 0.1
     scene.collection.objects.link(root)

@@ -2,14 +2,22 @@
 
     blender -b -P <repo>/blendgen/blender/entry.py -- RECIPE -o DIR [--frames N] [--resolution WxH] [--samples N]
 
-Blender's bundled Python has only the standard library, numpy and bpy: recipes are read with blendgen's
-own YAML reader when PyYAML is missing, and exporting (OpenCV, OpenEXR) is left to
+Blender's bundled Python has the standard library, numpy and bpy; recipes need PyYAML too, which
+``blendgen setup-blender BLENDER`` installs there once. Exporting (OpenCV, OpenEXR) is left to
 ``blendgen export DIR`` outside Blender.
 """
 
 import argparse
+import shlex
 import sys
 from pathlib import Path
+
+try:
+    import yaml  # noqa: F401  (recipes are read with PyYAML)
+except ImportError:
+    print(f"blendgen: error: this Blender's Python ({sys.executable}) has no PyYAML: install it once with "
+          f"`blendgen setup-blender {shlex.quote(sys.argv[0])}`", file=sys.stderr)
+    sys.exit(2)
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 

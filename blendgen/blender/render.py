@@ -92,6 +92,7 @@ def configure(scene, recipe):
     data.samples = 1
     data.cycles.use_denoising = False
     data.material_override = _data_material()
+    compat.keep_motion_vectors(beauty)
     cycles.use_layer_samples = "USE"
 
 

@@ -1,7 +1,7 @@
 """Recipes: load a YAML recipe, validate it fully and resolve it, before Blender starts.
 
-Works without bpy and without PyYAML (then :mod:`blendgen.recipe.miniyaml` reads the files), so
-it runs inside an official Blender's bundled Python too. Only the standard library is used.
+Needs only the standard library and PyYAML (no bpy, no numpy), so it runs inside an official
+Blender's bundled Python too once ``blendgen setup-blender`` installed PyYAML there.
 
     recipe = load_recipe("recipes/demo.yaml", overrides={"frames": 4})
 

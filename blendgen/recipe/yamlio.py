@@ -1,9 +1,9 @@
-"""Read a YAML file into (data, lines): PyYAML's SafeLoader when importable, else miniyaml.
+"""Read a YAML file into (data, lines) with PyYAML's SafeLoader.
 
 ``lines`` maps key paths (tuples like ``('drones', 1, 'flight', 'speed')``) to 1-based line
 numbers: of the key for mapping entries, of the item's node for sequence items, ``()`` for the
-root node. Both back-ends give the same data and lines for the subset miniyaml reads; both refuse
-duplicate keys, timestamps, merge keys and tags other than the plain JSON-like types.
+root node. Duplicate keys, timestamps, merge keys and tags other than the plain JSON-like types are
+refused.
 
 The work is bounded whatever the file holds: at most MAX_BYTES of text, MAX_DEPTH levels of nesting
 and MAX_NODES values (aliases count every time they are used, so an alias bomb stops at once);
@@ -12,24 +12,18 @@ numbers of more than MAX_DIGITS digits are refused.
 
 from __future__ import annotations
 
-from . import miniyaml
+import yaml
+
 from .errors import RecipeError
 
 MAX_BYTES = 1 << 20  # recipes, scene and trajectory files are a few kB
 MAX_DEPTH = 32  # nesting levels of mappings and lists
 MAX_NODES = 200_000  # values (scalars, lists, mappings) after alias expansion
-MAX_DIGITS = miniyaml.MAX_DIGITS  # digits of an integer or float
-
-try:
-    import yaml as _yaml
-except ImportError:  # e.g. the Python bundled with an official Blender build
-    _yaml = None
-
-BACKEND = "pyyaml" if _yaml is not None else "miniyaml"
+MAX_DIGITS = 30  # digits of an integer or float (Python refuses to read ints of over 4300 digits)
 
 _TAG = "tag:yaml.org,2002:"
 _SCALAR_TAGS = {_TAG + t for t in ("str", "int", "float", "bool", "null")}
-_REFUSED = {  # the same messages as miniyaml's
+_REFUSED = {
     _TAG + "timestamp": "timestamps are not supported, quote the value",
     _TAG + "merge": "merge keys are not supported",
     _TAG + "value": "the value key is not supported, quote it",
@@ -51,30 +45,16 @@ def read_text(path, limit: int = MAX_BYTES) -> str:
         raise RecipeError(f"cannot read the file: {e.strerror or e}", file=path) from None
 
 
-def load_yaml(path, backend: str | None = None):
-    """Parse the YAML file at ``path``; returns (data, lines). Errors are one-line RecipeErrors.
-
-    ``backend``: None (PyYAML if importable, else miniyaml), "pyyaml" or "miniyaml".
-    """
+def load_yaml(path):
+    """Parse the YAML file at ``path``; returns (data, lines). Errors are one-line RecipeErrors."""
     text = read_text(path)
-    backend = backend or BACKEND
-    if backend not in ("pyyaml", "miniyaml"):
-        raise ValueError(f"unknown YAML backend {backend!r}")
-    if backend == "pyyaml" and _yaml is None:
-        raise RuntimeError("PyYAML is not importable")
     bad = next((c for c in text if c < " " and c not in "\t\n\r"), None)
     if bad is not None:
         line = text[:text.index(bad)].count("\n") + 1
         raise RecipeError(f"invalid YAML: control character {bad!r} (not allowed in YAML text)", file=path,
                           line=line)
     try:
-        if backend == "pyyaml":
-            data, lines = _load_pyyaml(text, path)
-        else:
-            try:
-                data, lines = miniyaml.parse(text)
-            except miniyaml.YAMLSubsetError as e:
-                raise RecipeError(f"invalid YAML: {e.message}", file=path, line=e.line) from None
+        data, lines = _load(text, path)
     except RecursionError:
         raise RecipeError(f"invalid YAML: nested more than {MAX_DEPTH} levels deep", file=path) from None
     _check_size(data, path, lines)
@@ -104,19 +84,19 @@ def _line(lines, path):
     return lines.get(path)
 
 
-def _load_pyyaml(text: str, path):
-    loader = _yaml.SafeLoader(text)
+def _load(text: str, path):
+    loader = yaml.SafeLoader(text)
     try:
         try:
             root = loader.get_single_node()
-        except _yaml.MarkedYAMLError as e:
+        except yaml.MarkedYAMLError as e:
             mark = e.problem_mark or e.context_mark
             problem = e.problem or e.context or "syntax error"
             if e.context and e.problem:
                 problem = f"{problem} ({e.context})"
             raise RecipeError(f"invalid YAML: {problem}", file=path,
                               line=None if mark is None else mark.line + 1) from None
-        except _yaml.YAMLError as e:
+        except yaml.YAMLError as e:
             raise RecipeError(f"invalid YAML: {e}", file=path) from None
         lines: dict = {}
         if root is None:
@@ -144,7 +124,7 @@ class _Converter:
             self.fail(f"more than {MAX_NODES} values (aliases count each time they are used)", node)
         if len(path) > MAX_DEPTH:
             self.fail(f"nested more than {MAX_DEPTH} levels deep", node)
-        if isinstance(node, _yaml.ScalarNode):
+        if isinstance(node, yaml.ScalarNode):
             if node.tag in _REFUSED:
                 self.fail(f"{_REFUSED[node.tag]}: {node.value!r}", node)
             if node.tag not in _SCALAR_TAGS:
@@ -156,16 +136,16 @@ class _Converter:
             self.fail("recursive aliases are not supported", node)
         self.active.add(id(node))
         try:
-            if isinstance(node, _yaml.SequenceNode) and node.tag == _TAG + "seq":
+            if isinstance(node, yaml.SequenceNode) and node.tag == _TAG + "seq":
                 out = []
                 for i, item in enumerate(node.value):
                     self.lines[path + (i,)] = item.start_mark.line + 1
                     out.append(self.node(item, path + (i,)))
                 return out
-            if isinstance(node, _yaml.MappingNode) and node.tag == _TAG + "map":
+            if isinstance(node, yaml.MappingNode) and node.tag == _TAG + "map":
                 out, first = {}, {}
                 for key_node, value_node in node.value:
-                    if not isinstance(key_node, _yaml.ScalarNode):
+                    if not isinstance(key_node, yaml.ScalarNode):
                         self.fail("complex (collection) keys are not supported", key_node)
                     key = self.node(key_node, path)
                     line = key_node.start_mark.line + 1
