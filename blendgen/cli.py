@@ -1,4 +1,4 @@
-"""The blendgen command line: validate, render, batch, export, stats, drone import."""
+"""The blendgen command line: validate, render, batch, export, stats, drone import, setup-blender."""
 
 from __future__ import annotations
 
@@ -50,6 +50,10 @@ examples:
 examples:
   blendgen stats out/demo
   blendgen stats out/mine --reference out/demo --reference /data/MPI-Sintel""",
+    "setup-blender": """\
+examples:
+  blendgen setup-blender /opt/blender-5.3.1-linux-x64/blender
+  blendgen setup-blender --python /opt/blender-5.3.1-linux-x64/5.3/python/bin/python3.13""",
     "drone": """\
 examples:
   blendgen drone import quad.glb -o drones/quad.blend""",
@@ -244,6 +248,13 @@ def _drone_import(args):
     return 0
 
 
+def _setup_blender(args):
+    from blendgen.blender.bundled_python import set_up
+
+    print(set_up(args.blender, args.python))
+    return 0
+
+
 def versions() -> str:
     """blendgen's, bpy's and Python's versions (bpy's read from its package, without starting Blender)."""
     from blendgen import __version__, bpy_version
@@ -317,6 +328,15 @@ def build_parser():
     drone_import.add_argument("--propellers", default="*prop*", metavar="GLOB",
                               help="glob on part names (default *prop*)")
     drone_import.set_defaults(run=_drone_import)
+
+    setup = command(commands, "setup-blender", "install PyYAML into an official Blender's own Python",
+                    "Install PyYAML into the Python bundled with an official Blender, once, so that "
+                    "blender -b -P blendgen/blender/entry.py -- RECIPE can read recipes (the bpy wheel "
+                    "needs no set-up).")
+    interpreter = setup.add_mutually_exclusive_group(required=True)
+    interpreter.add_argument("blender", nargs="?", type=Path, help="the Blender binary")
+    interpreter.add_argument("--python", type=Path, help="or its Python executable itself")
+    setup.set_defaults(run=_setup_blender)
     return parser
 
 
