@@ -105,7 +105,7 @@ def test_labels_match_projection_and_painted_line(tmp_path, yaw_left):
         "camera": {"fov": 70, "rotation": [70, 0, yaw_left],
                    "flight": {"points": [[0.0, -10, 1.0], [0.55, -10, 1.0]], "smooth": False}},
         "drones": [{"name": "far", "flight": {"points": [[0.8, 15, 2.2], [0.8, 14, 2.2]]}}],
-        "render": {"samples": 4},
+        "render": {"samples": 32},  # few samples leave yellow specks of noise that can outshine the line
         "outputs": {"flow": False, "coco": False, "yolo": False, "mot": False, "visdrone": False},
     }
     out = tmp_path / "out"

@@ -16,6 +16,8 @@ from conftest import REPO
 DOC = REPO / "docs" / "recipe.md"
 KEY = re.compile(r"(?P<indent> *)(?P<item>- )?(?P<key>\w+):(?P<value>[^#]*?)\s*(#.*)?")
 SECTION = re.compile(r" *# (?P<kinds>[a-z]+(?: and [a-z]+)*):")  # e.g. "# field and urban:" in scene
+# the first key of each block of design keys (docs/recipe.md, "Drone models") -> a preset of that kind
+DESIGN_BLOCKS = {"rotors": "camera_quad", "wingspan": "fixed_wing"}
 BASE = {"name": "doc", "frames": 4, "drones": [{"name": "alpha", "flight": {"points": [[0, 4, 1.5], [1, 3, 1.5]]}}]}
 
 
@@ -125,9 +127,16 @@ def test_every_null_the_page_shows_validates(page):
 def test_every_other_snippet_validates_and_every_command_parses(page):
     _, blocks, rows, validate = page
     paths = {path[-1]: path for path, _, _ in rows}
-    checks, commands = [], 0
+    checks, commands, designs = [], 0, 0
     for block in blocks:
         if block[0].startswith("name:"):
+            continue
+        first = KEY.fullmatch(block[0])
+        if first and first["key"] in DESIGN_BLOCKS:  # the design keys of a kind: one design, as shown
+            design = yaml.safe_load("\n".join(block))
+            drone = {**BASE["drones"][0], "model": DESIGN_BLOCKS[first["key"]], "design": design}
+            checks.append((("drones", 0), drone, None))
+            designs += 1
             continue
         for line in filter(None, block):
             if line.startswith("blendgen "):  # a command: its options exist and its files too
@@ -137,6 +146,6 @@ def test_every_other_snippet_validates_and_every_command_parses(page):
             elif not line.startswith("blendgen:"):  # not a message blendgen prints
                 ((key, value),) = yaml.safe_load(line).items()
                 checks.append((paths[key], value, None))
-    assert len(checks) >= 7 and commands >= 1  # the encounter examples and the batch command
+    assert len(checks) >= 7 and commands >= 1 and designs == len(DESIGN_BLOCKS)
     found = failures(checks, validate)
     assert not found, "\n".join(found)
