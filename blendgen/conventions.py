@@ -39,8 +39,8 @@ Occlusion
     out of frame when it lands outside the image (or behind the camera). Stereo: the same test in the
     right view at x - d on the same row.
 Parts
-    Each pixel's part label is PART_NONE (not a drone), PART_BODY (any drone part that is not a
-    propeller) or PART_PROPELLER.
+    Each pixel's part label is PART_NONE (not a drone or bird), PART_BODY (any part that is not a
+    propeller or a wing), PART_PROPELLER or PART_WING (a bird's flapping wing parts).
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ BLENDER_TO_OPENCV = np.diag([1.0, -1.0, -1.0])
 BACKGROUND_DEPTH = 1e9
 
 OCCLUSION_TOLERANCE = 1e-3  # relative depth margin of the occlusion z-test
-PART_NONE, PART_BODY, PART_PROPELLER = 0, 1, 2
+PART_NONE, PART_BODY, PART_PROPELLER, PART_WING = 0, 1, 2, 3
 
 
 def srgb_to_linear(v: np.ndarray) -> np.ndarray:

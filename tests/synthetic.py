@@ -52,6 +52,7 @@ class Drone:
     half_extents: tuple[float, float, float]
     positions: list  # world position of the box centre per frame
     name: str = ""
+    object_class: str = "drone"  # drone | bird
 
 
 @dataclass
@@ -176,9 +177,11 @@ def build(root: Path, name: str, setup: Setup) -> Path:
         "resolution": [setup.width, setup.height], "views": views, "baseline": setup.baseline,
         "intrinsics": {view: setup.K.tolist() for view in views},
         "supersample": 1,
-        "objects": [{"index": d.id, "drone": d.id, "part": "body", "propeller": False} for d in setup.drones],
-        "drones": [{"id": d.id, "name": d.name or f"drone{d.id}", "model": "box", "library": None,
-                    "collection": None, "parts": ["body"], "propellers": []} for d in setup.drones],
+        "objects": [{"index": d.id, "drone": d.id, "part": "body", "propeller": False, "wing": False}
+                    for d in setup.drones],
+        "drones": [{"id": d.id, "name": d.name or f"drone{d.id}", "class": d.object_class, "model": "box",
+                    "library": None, "collection": None, "parts": ["body"], "propellers": [], "wings": []}
+                   for d in setup.drones],
         "frames": frames,
     }
     (out / "metadata.json").write_text(json.dumps(metadata))

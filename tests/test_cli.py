@@ -128,8 +128,9 @@ def test_export_of_an_incomplete_render_fails_in_one_line_before_writing(tmp_pat
 
 @pytest.mark.render
 def test_same_recipe_and_seed_give_the_same_bytes(tmp_path):
+    pigeon = {"name": "pigeon", "model": "pigeon", "flight": {"points": [[0.5, 0.8, 1.9], [0.1, 0.8, 1.8]]}}
     recipe = write_recipe(tmp_path, tiny_recipe(frames=2, resolution=[64, 48], render={"samples": 2},
-                                                ground_truth={"supersample": 3}))
+                                                ground_truth={"supersample": 3}, birds=[pigeon]))
     for run in ("a", "b"):
         blendgen("render", recipe, "-o", tmp_path / run)
     a, b = (compared_files(tmp_path / run) for run in ("a", "b"))

@@ -9,14 +9,18 @@ import pytest
 import yaml
 
 from blendgen.cli import build_parser
-from blendgen.recipe import RecipeError, resolve_recipe
+from blendgen.recipe import RecipeError, birds, family, resolve_recipe
 from blendgen.recipe.schema import FLIGHT_SOURCES, SCENE_KINDS
 from conftest import REPO
 
 DOC = REPO / "docs" / "recipe.md"
 KEY = re.compile(r"(?P<indent> *)(?P<item>- )?(?P<key>\w+):(?P<value>[^#]*?)\s*(#.*)?")
 SECTION = re.compile(r" *# (?P<kinds>[a-z]+(?: and [a-z]+)*):")  # e.g. "# field and urban:" in scene
-BASE = {"name": "doc", "frames": 4, "drones": [{"name": "alpha", "flight": {"points": [[0, 4, 1.5], [1, 3, 1.5]]}}]}
+BASE = {"name": "doc", "frames": 4, "drones": [{"name": "alpha", "flight": {"points": [[0, 4, 1.5], [1, 3, 1.5]]}}],
+        "birds": [{"name": "gull", "flight": {"points": [[0, 5, 2.5], [2, 5, 2.5]]}}]}
+# the design key blocks of "Drone models" and "Birds": (spec of the block's keys, where a value goes, the model)
+DESIGNS = [(family.MULTIROTOR, "drones", "large_quad"), (family.FIXED_WING, "drones", "fixed_wing"),
+           (birds.DESIGN, "birds", "pigeon")]
 
 
 def code_blocks(text: str) -> list[list[str]]:
@@ -124,19 +128,29 @@ def test_every_null_the_page_shows_validates(page):
 
 def test_every_other_snippet_validates_and_every_command_parses(page):
     _, blocks, rows, validate = page
-    paths = {path[-1]: path for path, _, _ in rows}
-    checks, commands = [], 0
+    paths = {path[-1]: path for path, _, _ in reversed(rows)}  # a key's first place (a drone's, not a bird's)
+    checks, commands, designs = [], 0, 0
     for block in blocks:
         if block[0].startswith("name:"):
             continue
-        for line in filter(None, block):
+        keys = [k for line in block if not line.startswith("blendgen") for k in yaml.safe_load(line) or {}]
+        design = next((d for d in DESIGNS if keys and all(k in d[0].fields for k in keys)), None)
+        for line in block:
+            if not (line.startswith("blendgen") or yaml.safe_load(line)):
+                continue  # blank, or a comment going on from the line above
             if line.startswith("blendgen "):  # a command: its options exist and its files too
                 args = build_parser().parse_args(shlex.split(line)[1:])
                 assert (REPO / args.recipe).is_file()
                 commands += 1
             elif not line.startswith("blendgen:"):  # not a message blendgen prints
                 ((key, value),) = yaml.safe_load(line).items()
-                checks.append((paths[key], value, None))
+                if design is None:
+                    checks.append((paths[key], value, None))
+                    continue
+                _, where, model = design  # a design key, in a drone or bird of a model of its kind
+                checks.append(((where, 0), {**BASE[where][0], "model": model, "design": {key: value}}, None))
+                designs += 1
     assert len(checks) >= 7 and commands >= 1  # the encounter examples and the batch command
+    assert designs >= 15 + 8 + 5  # multirotor, fixed-wing and bird design keys
     found = failures(checks, validate)
     assert not found, "\n".join(found)

@@ -73,7 +73,7 @@ def test_yolo_labels_parse_back_to_the_boxes(dataset):
     root, splits = dataset
     assert splits == {"train": ["alpha_seq"], "val": ["bravo_seq"]}
     data = yaml.safe_load((root / "yolo" / "data.yaml").read_text())
-    assert data["train"] == "images/train" and data["val"] == "images/val" and data["names"] == {0: "drone"}
+    assert data["train"] == "images/train" and data["val"] == "images/val" and data["names"] == {0: "drone", 1: "bird"}
     objects = [o for o in labels(root, "alpha_seq")["objects"] if o["frame"] == 2 and o["box"]]
     rows = (root / "yolo" / "labels" / "train" / "alpha_seq_frame_0002.txt").read_text().splitlines()
     assert len(rows) == len(objects) == 2
@@ -145,3 +145,28 @@ def test_rgba_renders_become_rgb_clean_images(tmp_path):
     cv2.imwrite(str(tmp_path / "c.png"), rgba[..., :3])
     place_rgb_png(tmp_path / "c.png", tmp_path / "out" / "d.png")
     assert (tmp_path / "out" / "d.png").samefile(tmp_path / "c.png")  # RGB: hard-linked
+
+
+def test_every_format_gives_birds_their_own_class(tmp_path):
+    """A drone and a bird: COCO category 2 and YOLO class 1 for the bird; MOT class 8 (a distractor) and
+    VisDrone category 0 (ignored region), both not considered; the labels and localisation name it."""
+    syn.build(tmp_path, "sky", syn.Setup(
+        width=64, height=48, focal=50.0, cameras=[syn.camera_pose()] * 2, outputs=FAST,
+        drones=[syn.Drone(1, (0.4, 0.4, 0.4), [(-1.0, 7.0, 0.0)] * 2, name="quad"),
+                syn.Drone(2, (0.3, 0.2, 0.1), [(1.0, 6.0, 0.3)] * 2, name="gull", object_class="bird")]))
+    export_dataset(tmp_path, outputs=FAST, log=lambda _: None)
+    records = labels(tmp_path, "sky")["objects"]
+    assert [(o["id"], o["class"]) for o in records] == [(1, "drone"), (2, "bird")] * 2
+    assert all(o["box"] for o in records)
+    coco = json.loads((tmp_path / "annotations" / "coco_instances.json").read_text())
+    assert coco["categories"] == [{"id": 1, "name": "drone", "supercategory": "drone"},
+                                  {"id": 2, "name": "bird", "supercategory": "bird"}]
+    assert [(a["track_id"], a["category_id"]) for a in coco["annotations"]] == [(1, 1), (2, 2)] * 2
+    yolo = (tmp_path / "yolo" / "labels" / "train" / "sky_frame_0001.txt").read_text().splitlines()
+    assert [row.split()[0] for row in yolo] == ["0", "1"]
+    mot = [row.split(",") for row in (tmp_path / "mot" / "blendgen-train" / "sky" / "gt" / "gt.txt").read_text().splitlines()]
+    assert [(r[1], r[6], r[7]) for r in mot] == [("1", "1", "1"), ("2", "0", "8")] * 2
+    visdrone = [row.split(",") for row in (tmp_path / "visdrone" / "sky.txt").read_text().splitlines()]
+    assert [(r[1], r[6], r[7]) for r in visdrone] == [("1", "1", "11"), ("2", "0", "0")] * 2
+    localisation = (tmp_path / "localisation" / "sky.csv").read_text().splitlines()
+    assert [row.split(",")[4] for row in localisation] == ["class", "drone", "bird", "drone", "bird"]

@@ -75,8 +75,8 @@ def test_drone_behind_the_camera_or_out_of_view_is_recorded_invisible(tmp_path):
     assert behind["amodal_box"] is None and beside["amodal_box"] is not None
     assert behind["position"] == pytest.approx([0, 0, -3.0]) and behind["distance"] == pytest.approx(3.0)
     csv = localisation_csv({"objects": [behind, beside]}).splitlines()
-    assert csv[0] == "frame,time,id,name,x,y,z,distance,azimuth_deg,elevation_deg,vx,vy,vz,relative_speed,visible"
-    assert csv[1].startswith("1,0.000000,1,drone1,0.000000,0.000000,-3.000000,3.000000,180.000000,")
+    assert csv[0] == "frame,time,id,name,class,x,y,z,distance,azimuth_deg,elevation_deg,vx,vy,vz,relative_speed,visible"
+    assert csv[1].startswith("1,0.000000,1,drone1,drone,0.000000,0.000000,-3.000000,3.000000,180.000000,")
     assert csv[1].endswith(",0") and len(csv) == 3
     assert visdrone_text({"objects": [behind, beside]}) == ""
 

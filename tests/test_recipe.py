@@ -50,7 +50,7 @@ def error_of(path, overrides=None) -> str:
 def test_demo_resolves():
     r = load_recipe(DEMO)
     json.dumps(r)  # plain JSON data
-    assert set(r) == {"name", "seed", "fps", "frames", "resolution", "scene", "camera", "drones",
+    assert set(r) == {"name", "seed", "fps", "frames", "resolution", "scene", "camera", "drones", "birds",
                       "render", "ground_truth", "outputs"}
     assert r["ground_truth"] == {"supersample": 1}
     assert (r["name"], r["seed"], r["fps"], r["frames"], r["resolution"]) == ("demo", 7, 24, 24, [320, 240])

@@ -158,6 +158,35 @@ def test_drone_pixels_and_labels(tmp_path):
     assert summary["drone_box_share_mean_percent"] == pytest.approx((3 * 16 + 2000) / 4 / (W * H) * 100)
 
 
+def test_birds_are_counted_per_class_and_not_as_drones(tmp_path):
+    plain = compute_stats(make_blendgen(tmp_path / "plain", {"seq": 3}), [])["datasets"][0]
+    root = make_blendgen(tmp_path / "mixed", {"seq": 3})
+    labels = root / "training" / "objects" / "seq.json"
+    doc = json.loads(labels.read_text())
+    for f in (1, 2, 3):  # a bird in the mask's lower rows, 6 px, every frame (alpha: rows 2..5)
+        mask_path = root / "training" / "instance_masks" / "seq" / f"frame_{f:04d}.png"
+        mask = cv2.imread(str(mask_path), cv2.IMREAD_UNCHANGED)
+        mask[8, 2:8] = 3
+        _png(mask_path, mask)
+        doc["objects"].append({**doc["objects"][0], "frame": f, "id": 3, "name": "gull", "class": "bird",
+                               "visible_pixels": 6, "box": [2, 8, 6, 1], "distance": 20.0, "relative_speed": 5.0})
+    labels.write_text(json.dumps(doc))
+    entry = compute_stats(root, [])["datasets"][0]
+    summary = entry["summary"]
+    drone_keys = ("annotations", "drones", "drone_distance_mean", "drone_box_share_mean_percent", "coco_small")
+    assert {k: summary[k] for k in drone_keys} == {k: plain["summary"][k] for k in drone_keys}
+    assert sum(entry["histograms"]["luminance_drone"]["counts"]) == 3 * 16  # bird pixels are not drone pixels
+    bird = summary["classes"]["bird"]
+    assert (bird["objects"], bird["annotations"], bird["coco_small"]) == (1, 3, 3)
+    assert bird["distance_mean"] == 20.0 and bird["relative_speed_mean"] == 5.0
+    assert bird["box_area_mean"] == 6 and bird["box_share_mean"] == pytest.approx(100 * 6 / (W * H))
+    drone = summary["classes"]["drone"]
+    assert (drone["objects"], drone["annotations"]) == (2, 4)
+    assert drone["distance_mean"] == pytest.approx(summary["drone_distance_mean"])
+    assert entry["sequences"][0]["classes"] == summary["classes"]
+    assert [d["class"] for d in entry["sequences"][0]["drones"]] == ["drone", "drone", "bird"]
+
+
 def make_sintel(root: Path, scenes: dict[str, int], seed: int = 1) -> Path:
     rng = np.random.default_rng(seed)
     for name, frames in scenes.items():

@@ -85,9 +85,10 @@ def collect(scene, recipe, views, drones):
         "supersample": recipe["ground_truth"]["supersample"],
         "objects": [entry for d in drones for entry in d.objects()],
         "drones": [{
-            "id": d.id, "name": d.spec["name"], "model": d.spec.get("model"),
+            "id": d.id, "name": d.spec["name"], "class": d.object_class, "model": d.spec.get("model"),
             "library": d.library, "collection": d.collection,
             "parts": list(d.parts), "propellers": [p.override_library.reference.name for p, _ in d.propellers],
+            "wings": [w.override_library.reference.name for w in d.wings],
         } for d in drones],
         "frames": frames,
     }

@@ -11,22 +11,34 @@ from pathlib import Path
 import bpy
 
 from blendgen.atomic import atomic_write, check_inside, make_folder, temporary
-from blendgen.blender import drone_models, flight, metadata, propellers, render
+from blendgen.blender import drone_models, flight, metadata, propellers, render, wings
 from blendgen.blender.cameras import add_observer
 from blendgen.blender.drones import add_drone
 from blendgen.blender.scenes import build_environment
 from blendgen.errors import BlendgenWarning
 from blendgen.formats.npz import write_npz
+from blendgen.recipe import birds
 from blendgen.recipe.family import DYNAMICS, collection_name
+from blendgen.recipe.schema import FLYERS
 
 LIBRARY_NAME = "drones.blend"
 
 
-def _drone_source(spec, built_in):
-    """(library path, collection, label for the metadata) of a drone spec."""
+def _collection(spec, object_class):
+    """The generated library's collection of a built-in drone's or a bird's design."""
+    return (birds.collection_name if object_class == "bird" else collection_name)(spec["model"], spec["design"])
+
+
+def _drone_source(spec, object_class, built_in):
+    """(library path, collection, label for the metadata) of a drone or bird spec."""
     if spec.get("library"):
         return spec["library"], spec["collection"], spec["library"]
-    return built_in, collection_name(spec["model"], spec["design"]), LIBRARY_NAME
+    return built_in, _collection(spec, object_class), LIBRARY_NAME
+
+
+def _flyers(recipe):
+    """(spec, object class) of every drone, then every bird: their ids count 1, 2, ... in this order."""
+    return [(spec, object_class) for key, object_class in FLYERS.items() for spec in recipe[key]]
 
 
 def _attitude(drone, seed):
@@ -40,12 +52,14 @@ def _attitude(drone, seed):
 
 
 def build_scene(recipe, render_dir, library=None):
-    """Reset Blender and assemble the recipe's scene; returns (scene, views, drones). The designs of the
-    drone family that the recipe uses are generated into ``library`` (default: render_dir / drones.blend),
-    one collection each, and linked from there."""
+    """Reset Blender and assemble the recipe's scene; returns (scene, views, drones), the drones being
+    every flying object, drones then birds. The designs of the drone family and the birds that the recipe
+    uses are generated into ``library`` (default: render_dir / drones.blend), one collection each, and
+    linked from there."""
     library = Path(library or render_dir / LIBRARY_NAME)
     bpy.ops.wm.read_factory_settings(use_empty=True)  # an earlier sequence's models would rename the new ones
-    designs = {collection_name(d["model"], d["design"]): d["design"] for d in recipe["drones"] if not d.get("library")}
+    designs = {_collection(spec, object_class): spec["design"] for spec, object_class in _flyers(recipe)
+               if not spec.get("library")}
     if designs:
         with atomic_write(library) as temp, render.blender_writes(library):
             drone_models.write_library(temp, designs)
@@ -57,15 +71,18 @@ def build_scene(recipe, render_dir, library=None):
     scene.camera = views["left"]
     rng = random.Random(recipe["seed"])
     drones = []
-    for drone_id, spec in enumerate(recipe["drones"], start=1):
-        source, collection, label = _drone_source(spec, library)
+    for drone_id, (spec, object_class) in enumerate(_flyers(recipe), start=1):
+        source, collection, label = _drone_source(spec, object_class, library)
         first_index = 1 + sum(len(d.parts) for d in drones)
-        drone = add_drone(scene, spec, drone_id, first_index, source, collection, label)
+        drone = add_drone(scene, spec, drone_id, object_class, first_index, source, collection, label)
         path = flight.make_path(f"path_{spec['name']}", spec["flight"]["points"], spec["flight"]["smooth"],
                                 scene.collection)
         flight.fly(drone.root, path, spec["flight"], recipe["fps"], recipe["frames"], turn=spec["attitude"] == "level")
         for prop, direction in drone.propellers:
             propellers.spin(prop, spec["rpm"], recipe["fps"], direction, rng.uniform(0.0, 2.0 * math.pi))
+        beat = random.Random(f"{recipe['seed']}/{spec['name']}/flap").uniform(0.0, 2.0 * math.pi)
+        for wing in drone.wings:  # one phase for all of a bird's wings: they beat together
+            wings.flap(wing, spec["flap_hz"], spec["flap_amplitude"], recipe["fps"], beat)
         drones.append(drone)
     flight.orient(scene, [a for a in (_attitude(d, recipe["seed"]) for d in drones) if a], recipe["fps"],
                   recipe["frames"])
@@ -144,8 +161,10 @@ def render_sequence(recipe, out_root, log=print, frames=None, setup=True, thread
             raise
         if threads:
             scene.render.threads_mode, scene.render.threads = "FIXED", threads
-        log(f"blendgen: {recipe['name']}: {len(drones)} drones, {len(views)} views, {recipe['frames']} frames "
-            f"at {recipe['resolution'][0]}x{recipe['resolution'][1]}, {recipe['render']['samples']} samples "
+        flock = f"{len(recipe['birds'])} birds, " if recipe["birds"] else ""
+        log(f"blendgen: {recipe['name']}: {len(recipe['drones'])} drones, {flock}{len(views)} views, "
+            f"{recipe['frames']} frames at {recipe['resolution'][0]}x{recipe['resolution'][1]}, "
+            f"{recipe['render']['samples']} samples "
             f"on the {render.device_name(scene)}")
         if setup:
             _write_setup(scene, recipe, render_dir, views, drones)

@@ -3,7 +3,11 @@
 MOTChallenge's class column follows its own taxonomy, which TrackEval's ``MotChallenge2DBox`` applies:
 only class 1 (its "pedestrian") is scored; gt boxes of its distractor classes (2, 7, 8, 12) are not
 scored and tracker boxes matched to them are dropped; tracker rows may name no class above 1. Drones,
-the objects to track, are therefore class 1. VisDrone has no drone class: 11 is its "others".
+the objects to track, are therefore class 1; birds are class 8, its "distractor": a tracker is scored on
+the drones, neither rewarded nor penalised for boxes on birds. VisDrone has neither class: drones are 11
+("others"), birds 0 ("ignored regions": its toolkit discards detections there too). An object that is
+not ``scored`` (birds) has 0 in MOT's "consider" column and in VisDrone's score column, as those formats
+mark boxes that evaluation ignores.
 """
 
 from __future__ import annotations
@@ -18,7 +22,10 @@ class ObjectClass:
     yolo: int  # YOLO class index (data.yaml ``names``)
     mot: int  # MOTChallenge class column
     visdrone: int  # VisDrone object_category
+    scored: bool  # whether tracking and detection benchmarks score it (else they ignore it)
 
 
-DRONE = ObjectClass("drone", coco=1, yolo=0, mot=1, visdrone=11)
-CLASSES = (DRONE,)
+DRONE = ObjectClass("drone", coco=1, yolo=0, mot=1, visdrone=11, scored=True)
+BIRD = ObjectClass("bird", coco=2, yolo=1, mot=8, visdrone=0, scored=False)
+CLASSES = (DRONE, BIRD)
+BY_NAME = {c.name: c for c in CLASSES}

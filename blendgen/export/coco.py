@@ -1,4 +1,5 @@
-"""COCO instances (``annotations/coco_instances.json``) over all sequences: visible drones only,
+"""COCO instances (``annotations/coco_instances.json``) over all sequences: visible drones and birds only
+(their categories: ``classes``),
 boxes [x, y, w, h] in pixel-edge coordinates, RLE masks from the 16-bit instance masks. Each image's
 ``file_name`` is relative to the dataset root (pycocotools' image root)."""
 
@@ -11,7 +12,7 @@ from pycocotools import mask as mask_utils
 
 from blendgen import __version__
 from blendgen.conventions import frame_name
-from blendgen.export.classes import CLASSES, DRONE
+from blendgen.export.classes import BY_NAME, CLASSES
 from blendgen.export.objects import objects_by_frame
 
 
@@ -41,7 +42,7 @@ def coco_document(sequences: list[dict], read_mask: Callable[[str, int], np.ndar
             ids = read_mask(seq, frame) if visible else None
             for o in visible:
                 annotations.append({
-                    "id": len(annotations) + 1, "image_id": image_id, "category_id": DRONE.coco,
+                    "id": len(annotations) + 1, "image_id": image_id, "category_id": BY_NAME[o["class"]].coco,
                     "bbox": o["box"], "area": o["visible_pixels"], "iscrowd": 0,
                     "segmentation": rle(ids == o["id"]), "track_id": o["id"],
                     "distance": o["distance"], "truncation": o["truncation"], "occlusion": o["occlusion"],

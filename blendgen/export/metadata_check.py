@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from blendgen.export.classes import BY_NAME
 from blendgen.recipe.errors import format_path, short_repr
 
 # A spec is a type (int, float: any finite number, str, bool), ("matrix", rows, cols), ("list", spec),
@@ -29,8 +30,8 @@ RECIPE = {
 METADATA = {
     "sequence": str, "fps": float, "resolution": ("matrix", 1, 2), "views": ("list", str),
     "baseline": ("optional", float), "intrinsics": ("map", ("matrix", 3, 3)), "supersample": int,
-    "objects": ("list", {"index": int, "drone": int, "part": str, "propeller": bool}),
-    "drones": ("list", {"id": int, "name": str}), "frames": ("list", FRAME), "recipe": RECIPE,
+    "objects": ("list", {"index": int, "drone": int, "part": str, "propeller": bool, "wing": bool}),
+    "drones": ("list", {"id": int, "name": str, "class": str}), "frames": ("list", FRAME), "recipe": RECIPE,
 }
 
 
@@ -94,6 +95,9 @@ def check_metadata(metadata) -> None:
     if any(view not in metadata["intrinsics"] for view in views):
         raise MetadataError(("intrinsics",), f"intrinsics of the views {views}", sorted(metadata["intrinsics"]))
     ids = [d["id"] for d in metadata["drones"]]
+    for i, drone in enumerate(metadata["drones"]):
+        if drone["class"] not in BY_NAME:
+            raise MetadataError(("drones", i, "class"), f"one of {', '.join(map(repr, BY_NAME))}", drone["class"])
     for i, frame in enumerate(metadata["frames"]):
         if frame["frame"] != i + 1:
             raise MetadataError(("frames", i, "frame"), f"frame {i + 1} (frames are numbered 1..N in order)",

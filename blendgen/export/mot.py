@@ -2,9 +2,9 @@
 ``mot/blendgen-train/<seq>/{gt/gt.txt, seqinfo.ini, img1/000001.png}`` and the seqmap
 ``mot/seqmaps/blendgen-train.txt`` (BENCHMARK ``blendgen``, SPLIT_TO_EVAL ``train``: every sequence).
 
-Rows ``frame,id,left,top,w,h,1,class,visibility`` for visible drones only: 1-based boxes
-(``conventions.one_based_box``), 1 = a box to evaluate, the MOT class of ``classes``,
-visibility = 1 - occlusion.
+Rows ``frame,id,left,top,w,h,consider,class,visibility`` for visible drones and birds only: 1-based boxes
+(``conventions.one_based_box``), consider = 1 for a box to evaluate (drones; 0 for birds), the MOT class
+of ``classes`` (birds: a distractor), visibility = 1 - occlusion.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from blendgen.conventions import one_based_box
-from blendgen.export.classes import DRONE
+from blendgen.export.classes import BY_NAME
 from blendgen.export.files import link_or_copy, write_text
 
 BENCHMARK, SPLIT = "blendgen", "train"
@@ -29,8 +29,8 @@ def seqmap_path(mot_root: Path) -> Path:
 def gt_text(labels: dict) -> str:
     rows = sorted((o["frame"], o["id"], o) for o in labels["objects"] if o["box"] is not None)
     return "".join(
-        f"{frame},{drone},{b[0]},{b[1]},{b[2]},{b[3]},1,{DRONE.mot},{1.0 - o['occlusion']:.6f}\n"
-        for frame, drone, o in rows for b in [one_based_box(o["box"])]
+        f"{frame},{drone},{b[0]},{b[1]},{b[2]},{b[3]},{int(c.scored)},{c.mot},{1.0 - o['occlusion']:.6f}\n"
+        for frame, drone, o in rows for b in [one_based_box(o["box"])] for c in [BY_NAME[o["class"]]]
     )
 
 

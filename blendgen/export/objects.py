@@ -1,5 +1,5 @@
-"""Canonical per-frame, per-drone labels (``training/objects/<seq>.json``); every annotation
-format is derived from them.
+"""Canonical per-frame, per-object labels (``training/objects/<seq>.json``): every drone and bird, each
+record with its ``class`` (blendgen/export/classes.py); every annotation format is derived from them.
 
 Boxes are [x, y, w, h] in pixel-edge coordinates: pixel column c spans [c, c+1].
 """
@@ -47,9 +47,10 @@ def bearing(position) -> tuple[float, float, float]:
     )
 
 
-def frame_records(frame: dict, names: dict[int, str], index: np.ndarray, meshes: dict[int, dict[str, Mesh]],
+def frame_records(frame: dict, drones: dict[int, dict], index: np.ndarray, meshes: dict[int, dict[str, Mesh]],
                   K: np.ndarray, width: int, height: int) -> list[dict]:
-    """One record per drone of a metadata frame (visible or not)."""
+    """One record per drone (or bird: ``drones`` are the metadata's entries by id) of a metadata frame,
+    visible or not."""
     world_from_camera = np.asarray(frame["cameras"]["left"]["world_from_camera"], dtype=float)
     visible = visible_boxes(index, [d["id"] for d in frame["drones"]])
     records = []
@@ -62,7 +63,8 @@ def frame_records(frame: dict, names: dict[int, str], index: np.ndarray, meshes:
             "frame": frame["frame"],
             "time": frame["time"],
             "id": drone["id"],
-            "name": names[drone["id"]],
+            "name": drones[drone["id"]]["name"],
+            "class": drones[drone["id"]]["class"],
             "visible_pixels": pixels,
             "box": box,
             "amodal_box": sil.amodal_box,

@@ -277,7 +277,7 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
             following = _read_frame(seq, index + 1, flags) if index + 1 < seq.frame_count else None
             jobs = _frame_jobs(out, seq, flags, index, current, previous, following)
             submitted = [pool.submit(job) for job in jobs]
-            records += frame_records(seq.metadata["frames"][index], seq.drone_names(), current.ids,
+            records += frame_records(seq.metadata["frames"][index], seq.drones(), current.ids,
                                      meshes, seq.K("left"), width, height)
             for future in pending:
                 future.result()  # re-raises a failed write

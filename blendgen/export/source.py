@@ -9,7 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from blendgen.conventions import PART_BODY, PART_NONE, PART_PROPELLER, final_name, frame_name, superres_name
+from blendgen.conventions import (PART_BODY, PART_NONE, PART_PROPELLER, PART_WING, final_name, frame_name,
+                                  superres_name)
 from blendgen.errors import UserError
 from blendgen.export.files import read_json
 from blendgen.export.metadata_check import MetadataError, check_metadata
@@ -30,7 +31,8 @@ def render_views(recipe: dict) -> list[str]:
 
 def setup_files(recipe: dict) -> list[str]:
     """A sequence's own files in ``renders/<seq>/``, written once (by the unit that renders frame 1)."""
-    library = ["drones.blend"] if any(not d.get("library") for d in recipe["drones"]) else []
+    built_in = recipe.get("birds") or any(not d.get("library") for d in recipe["drones"])
+    library = ["drones.blend"] if built_in else []
     return ["metadata.json", "meshes.npz", "scene.blend", *library]
 
 
@@ -135,8 +137,9 @@ class RenderedSequence:
         final = self.metadata["recipe"]["render"]["final"]
         return final if final["enabled"] else None
 
-    def drone_names(self) -> dict[int, str]:
-        return {d["id"]: d["name"] for d in self.metadata["drones"]}
+    def drones(self) -> dict[int, dict]:
+        """The metadata's ``drones`` entries (drones and birds) by id."""
+        return {d["id"]: d for d in self.metadata["drones"]}
 
     @cached_property
     def object_tables(self) -> tuple[np.ndarray, np.ndarray]:
@@ -145,7 +148,7 @@ class RenderedSequence:
         drone, part = np.zeros(size, np.int32), np.full(size, PART_NONE, np.uint8)
         for o in self.metadata["objects"]:
             drone[o["index"]] = o["drone"]
-            part[o["index"]] = PART_PROPELLER if o["propeller"] else PART_BODY
+            part[o["index"]] = PART_WING if o["wing"] else PART_PROPELLER if o["propeller"] else PART_BODY
         return drone, part
 
     def object_motions(self, index: int, to_index: int) -> dict[int, np.ndarray]:

@@ -14,7 +14,7 @@ from pathlib import Path
 import yaml
 
 from blendgen.conventions import frame_name
-from blendgen.export.classes import CLASSES, DRONE
+from blendgen.export.classes import BY_NAME, CLASSES
 from blendgen.export.objects import objects_by_frame
 from blendgen.export.files import link_or_copy, write_text
 
@@ -28,13 +28,13 @@ def split_sequences(names: list[str]) -> dict[str, list[str]]:
 
 
 def label_text(objects: list[dict], width: int, height: int) -> str:
-    """``class cx cy w h`` (normalised) per visible drone of one frame."""
+    """``class cx cy w h`` (normalised) per visible drone or bird of one frame."""
     lines = []
     for o in objects:
         if o["box"] is not None:
             x, y, w, h = o["box"]
             cx, cy = (x + w / 2) / width, (y + h / 2) / height
-            lines.append(f"{DRONE.yolo} {cx:.6f} {cy:.6f} {w / width:.6f} {h / height:.6f}\n")
+            lines.append(f"{BY_NAME[o['class']].yolo} {cx:.6f} {cy:.6f} {w / width:.6f} {h / height:.6f}\n")
     return "".join(lines)
 
 

@@ -352,8 +352,8 @@ def _resolve(flight, path, recipe, observer, ctx):
         yaw = None if yaw_at is None else [round(yaw_at((k - 1) / fps), 9) for k in range(1, frames + 1)]
         where = path + ("csv",)
     else:
-        seed_name = recipe["drones"][path[1]]["name"]
-        rng = random.Random(f"{recipe['seed']}/{seed_name}")  # per drone, independent of the others
+        seed_name = recipe[path[0]][path[1]]["name"]
+        rng = random.Random(f"{recipe['seed']}/{seed_name}")  # per drone or bird, independent of the others
         if observer.right is None:
             raise ctx.fail(("camera",), "expected a camera not looking straight up or down (encounters are "
                            "placed relative to its view)")
@@ -370,11 +370,13 @@ def _resolve(flight, path, recipe, observer, ctx):
     flight.update(points=points, profile=profile, yaw=yaw)
 
 
-def resolve_flights(recipe, ctx):
-    """Turn every ``csv:`` and ``encounter:`` flight of a checked recipe into points and a per-frame
-    profile (and yaw); the camera's first, since encounters are placed relative to it."""
+def resolve_flights(recipe, lists, ctx):
+    """Turn every ``csv:`` and ``encounter:`` flight of a checked recipe (the camera's, and those of the
+    flyers in its ``lists``: drones, birds) into points and a per-frame profile (and yaw); the camera's
+    first, since encounters are placed relative to it."""
     camera = recipe["camera"]
-    for flight in [camera["flight"], *(d["flight"] for d in recipe["drones"])]:
+    flyers = [(key, i, d) for key in lists for i, d in enumerate(recipe[key])]
+    for flight in [camera["flight"], *(d["flight"] for _, _, d in flyers)]:
         if flight is not None and flight["points"] is not None and flight["yaw"] is not None:
             flight["yaw"] = [flight["yaw"]] * recipe["frames"]  # a fixed heading, per frame
     if camera["flight"] is not None:
@@ -388,6 +390,6 @@ def resolve_flights(recipe, ctx):
             raise ctx.fail(("camera", "flight", where), "expected no yaw with look_at or rotation "
                            "(the camera cannot face both)")
     observer = Observer(camera, recipe["fps"], recipe["frames"])
-    for i, drone in enumerate(recipe["drones"]):
-        if drone["flight"]["points"] is None:
-            _resolve(drone["flight"], ("drones", i, "flight"), recipe, observer, ctx)
+    for key, i, flyer in flyers:
+        if flyer["flight"]["points"] is None:
+            _resolve(flyer["flight"], (key, i, "flight"), recipe, observer, ctx)

@@ -52,7 +52,8 @@ FIXED_WING = Map({
 }, what="a fixed-wing design mapping")
 
 KINDS = {"multirotor": MULTIROTOR, "fixed_wing": FIXED_WING}
-DYNAMICS = {"multirotor": "thrust", "fixed_wing": "bank"}  # how blendgen.blender.attitude orients each kind
+# how blendgen.blender.attitude orients each kind (birds: blendgen.recipe.birds)
+DYNAMICS = {"multirotor": "thrust", "fixed_wing": "bank", "bird": "bank"}
 
 
 def _multirotor(**keys):
@@ -151,11 +152,15 @@ def _draw_multirotor(rng, fixed):
 
 
 class DesignKeys(Spec):
-    """The ``design`` mapping as written; its keys are checked against the kind of the drone's model
-    when the recipe resolves it (``resolve_design``)."""
+    """The ``design`` mapping as written; its keys are checked against the kind of the model when the
+    recipe resolves it (``resolve_design``; birds: ``birds.resolve_design``)."""
+
+    def __init__(self, *, example="rotors:, arm_length:, ...", section="Drone models", **kw):
+        super().__init__(**kw)
+        self.example, self.section = example, section
 
     def expected(self):
-        return "a design mapping (rotors:, arm_length:, ...; see docs/recipe.md, \"Drone models\")"
+        return f"a design mapping ({self.example}; see docs/recipe.md, \"{self.section}\")"
 
     def check(self, value, path, ctx):
         if not isinstance(value, dict):
@@ -191,10 +196,10 @@ def resolve_design(model, given, seed_name, path, ctx):
     return design
 
 
-def collection_name(model, design):
+def collection_name(model, design, presets=PRESETS):
     """The library collection of a design: the preset's name when it is the preset unchanged, else the
     model name and a digest of the design (equal designs share a collection)."""
-    if PRESETS.get(model) == design:
+    if presets.get(model) == design:
         return model
     digest = hashlib.sha1(json.dumps(design, sort_keys=True).encode()).hexdigest()[:8]
     return f"{model}_{digest}"

@@ -7,9 +7,10 @@ built-in vs library drone models, stereo-only outputs).
 
 from __future__ import annotations
 
+import copy
 import math
 
-from . import family
+from . import birds, family
 from .encounters import ENCOUNTER, resolve_flights
 from .paths import path_length
 from .validate import Bool, File, FileOr, Int, List, Map, Num, Str, Variants, Vec
@@ -172,29 +173,53 @@ CAMERA = Map({
     finish=finish_camera, default={})
 
 
-def finish_drone(out, given, path, ctx):
-    if out["library"] is not None:
-        out["model"] = None
+def finish_flyer(out, given, path, ctx):
     if out["attitude"] == "level" and out["attitude_jitter"] > 0:
         raise ctx.fail(path + ("attitude_jitter",), "expected 0 with attitude level (jitter turns a "
                        f"dynamic attitude), got {out['attitude_jitter']:g}")
     return out
 
 
+def finish_drone(out, given, path, ctx):
+    if out["library"] is not None:
+        out["model"] = None
+    return finish_flyer(out, given, path, ctx)
+
+
+def _check_heading(entry, path, what, ctx):
+    """A flyer that banks (fixed-wing, bird) with a dynamic attitude points its nose along its velocity,
+    so takes no yaw."""
+    if family.DYNAMICS[entry["design"]["kind"]] == "bank" and entry["attitude"] == "dynamic" \
+            and entry["flight"]["yaw"] is not None:
+        raise ctx.fail(path + ("flight",), f"expected no yaw (a fixed yaw, a csv yaw column or a hover's) for {what} "
+                       "with attitude dynamic: it flies nose along its velocity (attitude: level keys the yaw)")
+
+
 def _resolve_designs(recipe, ctx):
-    """Every family drone's complete design (random ones seeded by the recipe seed and the drone name);
-    a fixed-wing with a dynamic attitude points its nose along its velocity, so takes no yaw."""
+    """Every family drone's complete design (random ones seeded by the recipe seed and the drone name)."""
     for i, drone in enumerate(recipe["drones"]):
         if drone["model"] is None:
             continue
         path = ("drones", i)
         drone["design"] = family.resolve_design(drone["model"], drone["design"],
                                                 f"{recipe['seed']}/{drone['name']}/design", path + ("design",), ctx)
-        if drone["design"]["kind"] == "fixed_wing" and drone["attitude"] == "dynamic" \
-                and drone["flight"]["yaw"] is not None:
-            raise ctx.fail(path + ("flight",), "expected no yaw (a fixed yaw, a csv yaw column or a hover's) for a "
-                           "fixed-wing drone with attitude dynamic: it flies nose along its velocity "
-                           "(attitude: level keys the yaw)")
+        _check_heading(drone, path, "a fixed-wing drone", ctx)
+
+
+def _resolve_birds(recipe, ctx):
+    """Every bird's complete design, and its model's habits where it leaves them unset; bird names differ
+    from drone names (both name objects in the labels)."""
+    drones = {d["name"]: i for i, d in enumerate(recipe["drones"])}
+    for i, bird in enumerate(recipe["birds"]):
+        path = ("birds", i)
+        if bird["name"] in drones:
+            raise ctx.fail(path + ("name",), f"expected a name no drone has, got {bird['name']!r} (already used "
+                           f"by drones[{drones[bird['name']]}])")
+        bird["design"] = birds.resolve_design(bird["model"], bird["design"], path + ("design",), ctx)
+        for key, value in birds.HABITS[bird["model"]].items():
+            if bird[key] is None:
+                bird[key] = copy.deepcopy(value)
+        _check_heading(bird, path, "a bird", ctx)
 
 
 DRONE = Map({
@@ -217,6 +242,22 @@ DRONE = Map({
     "flight": FLIGHT.replace(required=True),
 }, exclusive=[("model", "library"), ("design", "library")], requires={"library": "collection", "collection": "library"},
     finish=finish_drone, what="a drone mapping (name:, flight:, ...)")
+
+BIRD = Map({
+    "name": Str(pattern=NAME, required=True, doc="unique among the recipe's drones and birds"),
+    "model": Str(choices=birds.MODELS, default="pigeon", doc="a bird preset (docs/recipe.md, \"Birds\")"),
+    "design": family.DesignKeys(example="wingspan:, length:, ...", section="Birds",
+                                doc="design keys that override the model's"),
+    "color": RGB.replace(doc="[r, g, b] 0..1 of the plumage; default the model's"),
+    "accent": RGB.replace(doc="[r, g, b] 0..1 of the wing tips (primaries) and the beak; default the model's"),
+    "flap_hz": Num(0, 30, doc="wing beats per second; 0 glides with the wings spread level; default the model's"),
+    "flap_amplitude": Num(0, 80, doc="deg, each arm's beat from level, up and down; default the model's"),
+    "attitude": DRONE.fields["attitude"].replace(doc="dynamic: nose along its velocity, banking into turns; "
+                                                 "level: upright, nose along the path"),
+    "max_tilt": DRONE.fields["max_tilt"].replace(doc="deg, the largest bank"),
+    "attitude_jitter": DRONE.fields["attitude_jitter"],
+    "flight": FLIGHT.replace(required=True),
+}, finish=finish_flyer, what="a bird mapping (name:, flight:, ...)")
 
 # A static object placed in any scene: an occluder, a calibration target, a backdrop.
 SCENE_OBJECT = Map({
@@ -336,11 +377,16 @@ GROUND_TRUTH = Map({
 }, default={})
 
 
+# The recipe's lists of flying objects and the object class of each (blendgen/export/classes.py): ids
+# count through them in this order.
+FLYERS = {"drones": "drone", "birds": "bird"}
+
+
 def _check_path_lengths(out, ctx):
     """A flight at constant ``speed`` must find enough path ahead of ``start`` for the whole sequence
     (with the --frames override applied); Blender evaluates the same length (recipe.paths)."""
     flights = [(("camera", "flight"), out["camera"]["flight"])]
-    flights += [(("drones", i, "flight"), d["flight"]) for i, d in enumerate(out["drones"])]
+    flights += [((key, i, "flight"), d["flight"]) for key in FLYERS for i, d in enumerate(out[key])]
     duration = (out["frames"] - 1) / out["fps"]
     for where, flight in flights:
         if flight is None or flight["speed"] is None:
@@ -355,8 +401,9 @@ def _check_path_lengths(out, ctx):
 
 def finish_recipe(out, given, path, ctx):
     camera = out["camera"]
-    resolve_flights(out, ctx)
+    resolve_flights(out, FLYERS, ctx)
     _resolve_designs(out, ctx)
+    _resolve_birds(out, ctx)
     _check_path_lengths(out, ctx)
     if out["resolution"] is None:
         preset = CAMERA_PRESETS.get(camera["preset"], {})
@@ -380,6 +427,7 @@ RECIPE = Map({
     "scene": FileOr(SCENE, default={}, doc="a scene mapping, or the path of a scene file (scenes/)"),
     "camera": CAMERA,
     "drones": List(DRONE, min_len=1, max_len=64, unique="name", required=True, what="drones"),
+    "birds": List(BIRD, max_len=64, unique="name", default=[], what="birds", doc="distractors: flying birds"),
     "render": RENDER,
     "ground_truth": GROUND_TRUTH,
     "outputs": Map({k: Bool(default=None if k in STEREO_OUTPUTS else True) for k in OUTPUTS},

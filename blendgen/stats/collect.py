@@ -108,10 +108,36 @@ def add_depth(acc: Accumulator, depth: np.ndarray, drone: np.ndarray | None) -> 
         acc.add("depth_drone", depth[drone])
 
 
+DRONE = "drone"
+# what add_class sums per object class, and summary.classes averages
+CLASS_SUMS = ("distance", "box_area", "box_share", "occlusion", "truncation", "relative_speed")
+
+
+def object_class(record: dict) -> str:
+    """A label record's object class (labels written before birds existed hold drones only)."""
+    return record.get("class", DRONE)
+
+
+def add_class(acc: Accumulator, record: dict, image_area: int) -> None:
+    """One visible record into its class's counters and sums (``class_<name>_<number>``)."""
+    name = f"class_{object_class(record)}"
+    area = record["box"][2] * record["box"][3]
+    values = {"distance": record["distance"], "box_area": area, "box_share": 100.0 * area / image_area,
+              "occlusion": record["occlusion"], "truncation": record["truncation"],
+              "relative_speed": record["relative_speed"]}
+    acc.tally(f"{name}_annotations", 1)
+    acc.tally(f"{name}_coco_{COCO_CLASSES[coco_class(record['visible_pixels'])]}", 1)
+    for key, value in values.items():
+        acc.sums[f"{name}_{key}"] = acc.sums.get(f"{name}_{key}", 0.0) + float(value)
+
+
 def add_objects_frame(acc: Accumulator, records: list[dict], image_area: int) -> list:
-    """One frame's drone records; returns the ids visible in it. Statistics over annotations use only
-    visible drones (visible_pixels > 0)."""
-    visible = [r for r in records if r["visible_pixels"] > 0]
+    """One frame's drone and bird records; returns the ids visible in it. Statistics over annotations use
+    only visible drones (visible_pixels > 0); each class's counts and sums cover its own (add_class)."""
+    seen = [r for r in records if r["visible_pixels"] > 0]
+    for r in seen:
+        add_class(acc, r, image_area)
+    visible = [r for r in seen if object_class(r) == DRONE]
     acc.add("drones_visible_per_frame", [len(visible)])
     acc.tally("annotations", len(visible))
     for name in ("distance", "occlusion", "truncation", "relative_speed"):
@@ -121,29 +147,31 @@ def add_objects_frame(acc: Accumulator, records: list[dict], image_area: int) ->
     acc.add("drone_box_share", [100.0 * a / image_area for a in areas], total=True)
     for r in visible:
         acc.tally(f"coco_{COCO_CLASSES[coco_class(r['visible_pixels'])]}", 1)
-    return [r["id"] for r in visible]
+    return [r["id"] for r in seen]
 
 
 @dataclass
 class SequenceResult:
     name: str
     acc: Accumulator
-    info: dict  # frames, resolutions, scene, lighting, drones [{id, name, visible_share}]
+    info: dict  # frames, resolutions, scene, lighting, drones [{id, name, class, visible_share}] (birds too)
 
 
 def _objects(seq: Sequence, acc: Accumulator, info: dict) -> None:
     objects = read_objects(seq.objects)
-    names, visible_frames = {}, {}
+    names, classes, visible_frames = {}, {}, {}
     for frame in range(1, objects.frame_count + 1):
         records = objects.by_frame.get(frame, [])
         for r in records:
             names.setdefault(r["id"], r.get("name"))
+            classes.setdefault(r["id"], object_class(r))
             visible_frames.setdefault(r["id"], 0)
         for drone_id in add_objects_frame(acc, records, objects.width * objects.height):
             visible_frames[drone_id] += 1
     shares = {i: n / objects.frame_count for i, n in visible_frames.items()}
-    acc.add("drone_visible_share", list(shares.values()))
-    info["drones"] = [{"id": i, "name": names[i], "visible_share": shares[i]} for i in sorted(shares)]
+    acc.add("drone_visible_share", [share for i, share in shares.items() if classes[i] == DRONE])
+    info["drones"] = [{"id": i, "name": names[i], "class": classes[i], "visible_share": shares[i]}
+                      for i in sorted(shares)]
     info["frames"] = max(info["frames"], objects.frame_count)
     info["resolutions"].add((objects.width, objects.height))
 
@@ -158,6 +186,7 @@ def collect_sequence(seq: Sequence, on_file: Callable[[int], None] | None = None
     if seq.objects is not None:
         _objects(seq, acc, info)
         report(1)
+    others = [d["id"] for d in info["drones"] if d["class"] != DRONE]  # birds: not drone pixels
     files = {"flow": dict(seq.flow), "image": dict(seq.images), "depth": dict(seq.depth)}
     steps = (("flow", read_flow, add_flow), ("image", read_image, add_image), ("depth", read_depth, add_depth))
     for frame in sorted(set().union(*files.values())):
@@ -168,7 +197,7 @@ def collect_sequence(seq: Sequence, on_file: Callable[[int], None] | None = None
             data = read(files[kind][frame])
             if shape is None:
                 shape = data.shape[:2]
-                drone = read_drone_mask(seq.masks, frame, shape)
+                drone = read_drone_mask(seq.masks, frame, shape, others)
                 info["resolutions"].add((shape[1], shape[0]))
             elif data.shape[:2] != shape:
                 raise StatsError(f"{files[kind][frame]}: {data.shape[1]}x{data.shape[0]} px, expected "

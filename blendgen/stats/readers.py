@@ -40,8 +40,9 @@ def read_depth(path: Path) -> np.ndarray:
     return _read(dpt.read_dpt, path, "a Sintel .dpt file")
 
 
-def read_drone_mask(folder: Path | None, frame: int, shape: tuple[int, int]) -> np.ndarray | None:
-    """(H,W) bool, True on drone pixels, from training/instance_masks/<seq>/; None without masks."""
+def read_drone_mask(folder: Path | None, frame: int, shape: tuple[int, int], others=()) -> np.ndarray | None:
+    """(H,W) bool, True on drone pixels (the ids ``others`` left out: birds), from
+    training/instance_masks/<seq>/; None without masks."""
     if folder is None:
         return None
     path = folder / f"{frame_name(frame)}.png"
@@ -50,7 +51,7 @@ def read_drone_mask(folder: Path | None, frame: int, shape: tuple[int, int]) -> 
     ids = _read(masks.read_mask16, path, "a 16-bit instance-id PNG")
     if ids.shape != shape:
         raise StatsError(f"{path}: mask is {ids.shape[1]}x{ids.shape[0]}, expected {shape[1]}x{shape[0]}")
-    return ids != 0
+    return (ids != 0) & ~np.isin(ids, others) if len(others) else ids != 0
 
 
 @dataclass(frozen=True)

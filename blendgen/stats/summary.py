@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from blendgen import __version__
-from blendgen.stats.collect import Accumulator, SequenceResult
+from blendgen.stats.collect import CLASS_SUMS, DRONE, Accumulator, SequenceResult
 from blendgen.stats.histograms import (
     COCO_CLASSES, COCO_LIMITS, DIRECTION_MIN_SPEED, FAST_FLOW, HISTOGRAMS, LUMINANCE_RANGE,
     jensen_shannon, percentile, wasserstein,
@@ -62,6 +62,19 @@ def numbers(acc: Accumulator) -> dict:
     return out
 
 
+def classes(acc: Accumulator, objects: list[dict]) -> dict:
+    """Per object class of ``objects`` (the sequences' drones entries, birds included): its objects, its
+    annotations (visible records), their COCO size classes and the means of CLASS_SUMS."""
+    out = {}
+    for name in sorted({o["class"] for o in objects}):
+        key = f"class_{name}"
+        n = acc.counts.get(f"{key}_annotations", 0)
+        out[name] = {"objects": sum(o["class"] == name for o in objects), "annotations": n,
+                     **{f"{s}_mean": acc.sums[f"{key}_{s}"] / n if n else None for s in CLASS_SUMS},
+                     **{f"coco_{c}": acc.counts.get(f"{key}_coco_{c}", 0) for c in COCO_CLASSES}}
+    return out
+
+
 def _round(values: np.ndarray) -> list[float]:
     return [float(f"{v:.10g}") for v in values]
 
@@ -85,7 +98,8 @@ def histograms(acc: Accumulator) -> dict:
 def _sequence(result: SequenceResult) -> dict:
     info = result.info
     return {"name": result.name, "frames": info["frames"], "resolutions": [f"{w}x{h}" for w, h in info["resolutions"]],
-            "scene": info["scene"], "lighting": info["lighting"], "drones": info["drones"], **numbers(result.acc)}
+            "scene": info["scene"], "lighting": info["lighting"], "drones": info["drones"], **numbers(result.acc),
+            "classes": classes(result.acc, info["drones"])}
 
 
 def dataset_entry(name: str, role: str, dataset: Dataset, results: list[SequenceResult]) -> dict:
@@ -97,10 +111,11 @@ def dataset_entry(name: str, role: str, dataset: Dataset, results: list[Sequence
         "sequences": len(results),
         "frames": sum(s["frames"] for s in sequences),
         "resolutions": sorted({res for s in sequences for res in s["resolutions"]}),
-        "drones": sum(len(s["drones"]) for s in sequences),
+        "drones": sum(d["class"] == DRONE for s in sequences for d in s["drones"]),
         "scenes": sorted({s["scene"] for s in sequences}),
         "lighting": sorted({s["lighting"] for s in sequences}),
         **numbers(merged),
+        "classes": classes(merged, [d for s in sequences for d in s["drones"]]),
     }
     return {"name": name, "role": role, "path": str(dataset.root), "layout": dataset.layout,
             "notes": list(dataset.notes), "summary": summary, "sequences": sequences,
@@ -151,7 +166,8 @@ def build(datasets: list[Dataset], results: list[list[SequenceResult]], pass_nam
                     "'below'/'above' count finite values outside the edges; JSD and EMD use the in-range counts",
             "luminance": "CIE L* of sRGB pixels (Rec. 709 Y); ranges are the "
                          f"{LUMINANCE_RANGE[0]:g}th-{LUMINANCE_RANGE[1]:g}th percentiles, interpolated in 1-L* bins",
-            "drones": "annotation statistics use visible drones (visible_pixels > 0); COCO size by visible_pixels",
+            "drones": "annotation statistics and drone pixels use visible drones (visible_pixels > 0), not birds; "
+                      "COCO size by visible_pixels; 'classes' gives each object class's (drone, bird) own",
         },
         "datasets": entries,
         "comparisons": [compare(entries[0], reference) for reference in entries[1:]],
