@@ -5,6 +5,7 @@ Each is {"check": name, "message": one readable sentence}; cheap, from the stats
 from __future__ import annotations
 
 from blendgen.stats import text
+from blendgen.stats.collect import DRONE
 from blendgen.stats.histograms import COCO_LIMITS, HISTOGRAMS
 
 SMALL_SHARE = 0.9  # warn when at least this share of annotations is COCO "small"
@@ -40,7 +41,7 @@ def _variety(entry: dict, warn) -> None:
         if len(sequences) > 1 and len(values) == 1 and values != {"unknown"}:
             shown = text.lighting(sequences[0]["lighting_settings"]) if key == "lighting" else values.pop()
             warn(f"one_{key}", f"All {len(sequences)} sequences have the same {what} ({shown}).")
-    drones = [d for s in sequences for d in s["drones"]]
+    drones = [d for s in sequences for d in s["drones"] if d["class"] == DRONE]
     models = {d["model"] for d in drones if d["model"] is not None}
     if len(drones) > 1 and len(models) == 1:
         warn("one_model", f"All {len(drones)} drones are the same model ({models.pop()}).")
@@ -60,7 +61,8 @@ def check(entry: dict) -> list[dict]:
     summary, sequences = entry["summary"], entry["sequences"]
     annotations = summary["annotations"]
     if annotations and summary["coco_small"] >= SMALL_SHARE * annotations:
-        largest = max((d["visible_pixels"][1] for s in sequences for d in s["drones"] if d["visible_pixels"]),
+        largest = max((d["visible_pixels"][1] for s in sequences for d in s["drones"]
+                       if d["class"] == DRONE and d["visible_pixels"]),
                       default=None)
         which = f"All {annotations}" if summary["coco_small"] == annotations else \
             f"{text.share(summary['coco_small'] / annotations)} of the {annotations}"
@@ -86,7 +88,7 @@ def check(entry: dict) -> list[dict]:
                          f"{text.frames(s['frames_without_drones'])})" for s in empty])
         warn("frames_without_drones", f"{count} of {frames} frames show no drone: {where}.")
     hidden = [f"{d['name'] or d['id']} in {s['name']}" for s in sequences for d in s["drones"]
-              if not d["frames_visible"]]
+              if d["class"] == DRONE and not d["frames_visible"]]
     if hidden:
         warn("drones_never_visible", f"Drones never visible (no annotation at all): {_listed(hidden)}.")
     _variety(entry, warn)

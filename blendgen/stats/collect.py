@@ -118,10 +118,36 @@ def add_depth(acc: Accumulator, depth: np.ndarray, drone: np.ndarray | None) -> 
         acc.add("depth_drone", depth[drone])
 
 
+DRONE = "drone"
+# what add_class sums per object class, and summary.classes averages
+CLASS_SUMS = ("distance", "box_area", "box_share", "occlusion", "truncation", "relative_speed")
+
+
+def object_class(record: dict) -> str:
+    """A label record's object class (labels written before birds existed hold drones only)."""
+    return record.get("class", DRONE)
+
+
+def add_class(acc: Accumulator, record: dict, image_area: int) -> None:
+    """One visible record into its class's counters and sums (``class_<name>_<number>``)."""
+    name = f"class_{object_class(record)}"
+    area = record["box"][2] * record["box"][3]
+    values = {"distance": record["distance"], "box_area": area, "box_share": 100.0 * area / image_area,
+              "occlusion": record["occlusion"], "truncation": record["truncation"],
+              "relative_speed": record["relative_speed"]}
+    acc.tally(f"{name}_annotations", 1)
+    acc.tally(f"{name}_coco_{COCO_CLASSES[coco_class(record['visible_pixels'])]}", 1)
+    for key, value in values.items():
+        acc.sums[f"{name}_{key}"] = acc.sums.get(f"{name}_{key}", 0.0) + float(value)
+
+
 def add_objects_frame(acc: Accumulator, records: list[dict], image_area: int) -> list:
-    """One frame's drone records; returns the ids visible in it. Statistics over annotations use only
-    visible drones (visible_pixels > 0)."""
-    visible = [r for r in records if r["visible_pixels"] > 0]
+    """One frame's drone and bird records; returns the ids visible in it. Statistics over annotations use
+    only visible drones (visible_pixels > 0); each class's counts and sums cover its own (add_class)."""
+    seen = [r for r in records if r["visible_pixels"] > 0]
+    for r in seen:
+        add_class(acc, r, image_area)
+    visible = [r for r in seen if object_class(r) == DRONE]
     acc.add("drones_visible_per_frame", [len(visible)])
     acc.tally("annotations", len(visible))
     for name in ("distance", "occlusion", "truncation", "relative_speed"):
@@ -131,14 +157,14 @@ def add_objects_frame(acc: Accumulator, records: list[dict], image_area: int) ->
     acc.add("drone_box_share", [100.0 * a / image_area for a in areas], total=True)
     for r in visible:
         acc.tally(f"coco_{COCO_CLASSES[coco_class(r['visible_pixels'])]}", 1)
-    return [r["id"] for r in visible]
+    return [r["id"] for r in seen]
 
 
 @dataclass
 class SequenceResult:
     name: str
     acc: Accumulator
-    info: dict  # frames, resolutions, scene, lighting, drones (one dict each), frames without drones
+    info: dict  # frames, resolutions, scene, lighting, drones (one dict per drone or bird), frames without drones
 
 
 def _range(values: list) -> list | None:
@@ -167,17 +193,19 @@ def drone_summary(drone_id: int, name, render: dict, records: list[dict], frame_
 
 def _objects(seq: Sequence, acc: Accumulator, info: dict, drones_rendered: dict) -> None:
     objects = read_objects(seq.objects)
-    names, by_drone, empty = {}, {}, []
+    names, classes, by_object, empty = {}, {}, {}, []
     for frame in range(1, objects.frame_count + 1):
         records = objects.by_frame.get(frame, [])
         for r in records:
             names.setdefault(r["id"], r.get("name"))
-            by_drone.setdefault(r["id"], []).append(r)
-        if not add_objects_frame(acc, records, objects.width * objects.height):
+            classes.setdefault(r["id"], object_class(r))
+            by_object.setdefault(r["id"], []).append(r)
+        visible = add_objects_frame(acc, records, objects.width * objects.height)
+        if not any(classes[i] == DRONE for i in visible):
             empty.append(frame)
-    info["drones"] = [drone_summary(i, names[i], drones_rendered.get(i, {}), by_drone[i], objects.frame_count)
-                      for i in sorted(by_drone)]
-    acc.add("drone_visible_share", [d["visible_share"] for d in info["drones"]])
+    info["drones"] = [{**drone_summary(i, names[i], drones_rendered.get(i, {}), by_object[i], objects.frame_count),
+                       "class": classes[i]} for i in sorted(by_object)]
+    acc.add("drone_visible_share", [d["visible_share"] for d in info["drones"] if d["class"] == DRONE])
     info["frames_without_drones"] = empty
     info["frames"] = max(info["frames"], objects.frame_count)
     info["resolutions"].add((objects.width, objects.height))
@@ -194,6 +222,7 @@ def collect_sequence(seq: Sequence, on_file: Callable[[int], None] | None = None
     if seq.objects is not None:
         _objects(seq, acc, info, render.drones)
         report(1)
+    others = [d["id"] for d in info["drones"] if d["class"] != DRONE]  # birds: not drone pixels
     files = {"flow": dict(seq.flow), "image": dict(seq.images), "depth": dict(seq.depth)}
     steps = (("flow", read_flow, add_flow), ("image", read_image, add_image), ("depth", read_depth, add_depth))
     for frame in sorted(set().union(*files.values())):
@@ -204,7 +233,7 @@ def collect_sequence(seq: Sequence, on_file: Callable[[int], None] | None = None
             data = read(files[kind][frame])
             if shape is None:
                 shape = data.shape[:2]
-                drone = read_drone_mask(seq.masks, frame, shape)
+                drone = read_drone_mask(seq.masks, frame, shape, others)
                 info["resolutions"].add((shape[1], shape[0]))
             elif data.shape[:2] != shape:
                 raise StatsError(f"{files[kind][frame]}: {data.shape[1]}x{data.shape[0]} px, expected "

@@ -205,8 +205,9 @@ def render(doc: dict, rendered: list[Rendered], sequences: list[GallerySequence]
                      table(SEQUENCE_HEADER, [sequence_row(s) for s in entry["sequences"]], "sequences", wide=4))
     drones = [drone_row(s, d) for s in main["sequences"] for d in s["drones"]]
     if drones:
-        page.section("drones", "Drones", "<p>One row per drone and sequence, over the frames in which it is "
-                     "visible (at least one mask pixel).</p>" + table(DRONE_HEADER, drones, "drones", swatch=3))
+        page.section("drones", "Drones", "<p>One row per drone (and bird) and sequence, over the frames in "
+                     "which it is visible (at least one mask pixel).</p>" + table(DRONE_HEADER, drones, "drones",
+                                                                                swatch=3))
     for anchor, title, body in _plots(rendered):
         page.section(anchor, title, body)
     for i, comparison in enumerate(doc["comparisons"], start=1):

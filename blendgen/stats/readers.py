@@ -53,10 +53,13 @@ def read_instance_ids(folder: Path | None, frame: int, shape: tuple[int, int]) -
     return ids
 
 
-def read_drone_mask(folder: Path | None, frame: int, shape: tuple[int, int]) -> np.ndarray | None:
-    """(H,W) bool, True on drone pixels, from training/instance_masks/<seq>/; None without masks."""
+def read_drone_mask(folder: Path | None, frame: int, shape: tuple[int, int], others=()) -> np.ndarray | None:
+    """(H,W) bool, True on drone pixels (the ids ``others`` left out: birds), from
+    training/instance_masks/<seq>/; None without masks."""
     ids = read_instance_ids(folder, frame, shape)
-    return None if ids is None else ids != 0
+    if ids is None:
+        return None
+    return (ids != 0) & ~np.isin(ids, others) if len(others) else ids != 0
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,7 @@ the drones and the comparisons (units in the headers, "–" where there is no va
 from __future__ import annotations
 
 from blendgen.stats import text
+from blendgen.stats.collect import DRONE
 from blendgen.stats.histograms import COCO_CLASSES
 from blendgen.stats.summary import range_keys
 
@@ -104,7 +105,9 @@ def drone_row(sequence: dict, d: dict) -> tuple[str, ...]:
     occlusion = text.NONE if d["occlusion_mean"] is None else \
         f"{text.share(d['occlusion_mean'], 2)} / {text.share(d['occlusion_max'], 2)}"
     name = f"{d['name']} ({d['id']})" if d["name"] else str(d["id"])
-    return (sequence["name"], name, d["model"] or text.NONE, text.color(d["color"]) or text.NONE,
+    model = d["model"] or text.NONE
+    model = model if d["class"] == DRONE else f"{model} ({d['class']})"  # a bird: its model and class
+    return (sequence["name"], name, model, text.color(d["color"]) or text.NONE,
             f"{d['frames_visible']} / {sequence['frames']} ({text.share(d['visible_share'], 2)})",
             text.span(d["visible_pixels"]), f"{text.box(d['box_smallest'])} – {text.box(d['box_largest'])}"
             if d["box_smallest"] else text.NONE, coco, text.span(d["distance"], digits=3),
