@@ -19,6 +19,7 @@ from blendgen.stats.histograms import (
     BOX_AREA, DRONE_DISTANCE, FLOW_DIRECTION, FRACTION, HISTOGRAMS, VISIBLE_PER_FRAME, fitted_bins, jensen_shannon,
     wasserstein,
 )
+from blendgen.stats.report import write_report
 from blendgen.stats.summary import histograms
 
 W, H = 16, 12
@@ -217,7 +218,8 @@ def test_birds_are_counted_per_class_and_not_as_drones(tmp_path):
         doc["objects"].append({**doc["objects"][0], "frame": f, "id": 3, "name": "gull", "class": "bird",
                                "visible_pixels": 6, "box": [2, 8, 6, 1], "distance": 20.0, "relative_speed": 5.0})
     labels.write_text(json.dumps(doc))
-    entry = compute_stats(root, [])["datasets"][0]
+    stats = compute_stats(root, [])
+    entry = stats["datasets"][0]
     summary = entry["summary"]
     drone_keys = ("annotations", "drones", "drone_distance_mean", "drone_box_share_mean_percent", "coco_small")
     assert {k: summary[k] for k in drone_keys} == {k: plain["summary"][k] for k in drone_keys}
@@ -231,6 +233,12 @@ def test_birds_are_counted_per_class_and_not_as_drones(tmp_path):
     assert drone["distance_mean"] == pytest.approx(summary["drone_distance_mean"])
     assert entry["sequences"][0]["classes"] == summary["classes"]
     assert [d["class"] for d in entry["sequences"][0]["drones"]] == ["drone", "drone", "bird"]
+    write_report(stats, tmp_path / "report")
+    page = (tmp_path / "report" / "report.html").read_text()
+    classes = page.split("<h3>Object classes</h3>")[1].split("</table>")[0]
+    rows = [re.findall(r"<td[^>]*>(.*?)</td>", row) for row in classes.split("<tr>")[2:]]
+    assert [r[1:4] for r in rows] == [["bird", "1", "3"], ["drone", "2", "4"]]
+    assert "<td>gull (3)</td>" in page and "(bird)</td>" in page  # the bird's row of the drones table
 
 
 def make_sintel(root: Path, scenes: dict[str, int], seed: int = 1) -> Path:

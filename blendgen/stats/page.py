@@ -12,7 +12,7 @@ from blendgen.stats.gallery import FOLDER, GallerySequence, MAX_SEQUENCES
 from blendgen.stats.histograms import DEPTH_RANGE
 from blendgen.stats.plots import SECTIONS, Rendered
 from blendgen.stats.tables import (
-    DRONE_HEADER, SEQUENCE_HEADER, comparison_rows, drone_row, sequence_row, summary_rows,
+    CLASS_HEADER, DRONE_HEADER, SEQUENCE_HEADER, class_rows, comparison_rows, drone_row, sequence_row, summary_rows,
 )
 
 TILE_NAMES = {"image": "Image", "flow": "Flow to the next frame", "depth": "Depth", "masks": "Instance masks and boxes"}
@@ -122,7 +122,10 @@ def _warnings(doc: dict) -> str:
 
 
 def _summary(doc: dict) -> str:
-    return table(["", *[e["name"] for e in doc["datasets"]]], summary_rows(doc["datasets"]), "summary")
+    """The summary table, then one row per object class (drones, birds) of each dataset."""
+    summary = table(["", *[e["name"] for e in doc["datasets"]]], summary_rows(doc["datasets"]), "summary")
+    classes = class_rows(doc["datasets"])
+    return summary + (f"<h3>Object classes</h3>{table(CLASS_HEADER, classes, 'classes')}" if classes else "")
 
 
 def _tile(frame, kind: str, size: tuple[int, int]) -> str:

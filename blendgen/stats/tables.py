@@ -74,6 +74,18 @@ def summary_rows(datasets: list[dict]) -> list[tuple[str, ...]]:
     return rows
 
 
+CLASS_HEADER = ("Dataset", "Class", "Objects", "Visible annotations", "COCO small / medium / large",
+                "Mean distance (m)", "Mean box area (px)", "Mean occlusion", "Mean speed rel. camera (m/s)")
+
+
+def class_rows(datasets: list[dict]) -> list[tuple[str, ...]]:
+    """One row per dataset and object class (drone, bird) of its summary's ``classes``."""
+    return [(e["name"], name, text.number(c["objects"]), text.number(c["annotations"]),
+             " / ".join(text.number(c[f"coco_{k}"]) for k in COCO_CLASSES), text.number(c["distance_mean"]),
+             text.number(c["box_area_mean"]), text.share(c["occlusion_mean"]), text.number(c["relative_speed_mean"]))
+            for e in datasets for name, c in (e["summary"].get("classes") or {}).items()]
+
+
 def comparison_rows(comparison: dict) -> list[tuple[str, str, str, str]]:
     return [(text.words(key), text.number(s["jsd"], 3), text.number(s["emd"], 4),
              s["emd_unit"] if s["emd"] is not None else "") for key, s in comparison["statistics"].items()]
@@ -87,7 +99,8 @@ def lighting(sequence: dict) -> str:
 
 def sequence_row(s: dict) -> tuple[str, ...]:
     empty = s["frames_without_drones"]  # None: no labels
-    labelled = (text.number(len(s["drones"])), text.number(s["annotations"]), text.number(len(empty))) \
+    drones = sum(d["class"] == DRONE for d in s["drones"])
+    labelled = (text.number(drones), text.number(s["annotations"]), text.number(len(empty))) \
         if empty is not None else (text.NONE,) * 3
     return (s["name"], text.number(s["frames"]), ", ".join(map(resolution, s["resolutions"])) or text.NONE,
             s["scene"], lighting(s), *labelled,
