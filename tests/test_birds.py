@@ -2,6 +2,7 @@
 at its documented size with its own id; wings beating at the recipe's frequency (in the saved scene.blend
 and in the metadata's part poses); exact flow on the flapping wings; bird keys and their validation."""
 
+import json
 import math
 import re
 
@@ -190,3 +191,23 @@ def test_flow_on_flapping_wings_is_their_rigid_part_motion_at_every_pixel(sky):
                            cv2.IMREAD_UNCHANGED)
         assert np.array_equal(parts, part_of[samples.objects])
     assert fastest > 12  # px/frame, at the wing tips
+
+
+@pytest.mark.render
+def test_a_sequence_of_birds_only_is_a_set_of_labelled_negatives(tmp_path):
+    """No drone at all (Drone-vs-Bird negatives): the bird is labelled in every format, as a bird."""
+    recipe = tiny_recipe(name="negatives", frames=2, resolution=[64, 48], render={"samples": 1},
+                         camera={"fov": 60, "position": [0, -3, 1.5], "look_at": [0, 0, 1.5]}, drones=[],
+                         birds=[flyer("gull", -0.3, 0.6, 1.5, model="gull")])
+    out = tmp_path / "out"
+    blendgen("render", write_recipe(tmp_path, recipe), "-o", out)
+    mask = read_mask16(out / "training" / "instance_masks" / "negatives" / "frame_0001.png")
+    assert set(np.unique(mask)) == {0, 1}
+    coco = json.loads((out / "annotations" / "coco_instances.json").read_text())
+    assert [a["category_id"] for a in coco["annotations"]] == [2, 2]
+    rows = (out / "mot" / "blendgen-train" / "negatives" / "gt" / "gt.txt").read_text().split()
+    assert [row.split(",")[6:8] for row in rows] == [["0", "8"], ["0", "8"]]  # ignored, distractor class
+    labels = sorted((out / "yolo" / "labels").rglob("negatives_*.txt"))
+    assert [path.read_text().split()[0] for path in labels] == ["1", "1"]
+    with pytest.raises(RecipeError, match=r"drones: expected at least one drone \(or, for a sequence of negatives"):
+        load_recipe(write_recipe(tmp_path, {**recipe, "birds": []}))

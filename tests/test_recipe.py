@@ -231,7 +231,7 @@ def test_missing_recipe_and_non_mapping(tmp_path):
     assert error_of(tmp_path / "none.yaml").startswith(f"{tmp_path / 'none.yaml'}: cannot read the file")
     assert error_of(write(tmp_path, "- a\n")) == f"{tmp_path / 'r.yaml'}:1: (top level): expected a mapping (the recipe), got ['a']"
     assert error_of(write(tmp_path, "drones: []\nname: t\n")).endswith(
-        "r.yaml:1: drones: expected a list of 1 to 64 drones, got []")
+        "r.yaml:1: drones: expected at least one drone (or, for a sequence of negatives, a bird)")
     assert error_of(write(tmp_path, "seed: 1\n")).endswith("r.yaml:1: name: required key is missing")
 
 

@@ -401,6 +401,8 @@ def _check_path_lengths(out, ctx):
 
 def finish_recipe(out, given, path, ctx):
     camera = out["camera"]
+    if not out["drones"] and not out["birds"]:
+        raise ctx.fail(("drones",), "expected at least one drone (or, for a sequence of negatives, a bird)")
     resolve_flights(out, FLYERS, ctx)
     _resolve_designs(out, ctx)
     _resolve_birds(out, ctx)
@@ -426,7 +428,8 @@ RECIPE = Map({
     "resolution": Vec(Int(8, 8192), 2, doc="[W, H] px; default [320, 240] (or the preset's)"),
     "scene": FileOr(SCENE, default={}, doc="a scene mapping, or the path of a scene file (scenes/)"),
     "camera": CAMERA,
-    "drones": List(DRONE, min_len=1, max_len=64, unique="name", required=True, what="drones"),
+    "drones": List(DRONE, max_len=64, unique="name", default=[], what="drones",
+                   doc="the drones; may be empty when birds fly (negative sequences)"),
     "birds": List(BIRD, max_len=64, unique="name", default=[], what="birds", doc="distractors: flying birds"),
     "render": RENDER,
     "ground_truth": GROUND_TRUTH,
