@@ -35,7 +35,7 @@ from blendgen.export.visdrone import visdrone_text
 from blendgen.formats.cam import write_cam
 from blendgen.formats.dpt import write_dpt
 from blendgen.formats.flo import write_flo
-from blendgen.formats.flow_viz import write_sequence_flow_viz
+from blendgen.formats.flow_viz import FlowScale, write_sequence_flow_viz
 from blendgen.formats.kitti import write_kitti_disparity, write_kitti_flow
 from blendgen.formats.masks import write_mask16, write_mask8, write_labels8
 from blendgen.formats.pfm import write_pfm
@@ -268,6 +268,7 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
             on_frame(frame, now - last)
         last = now
 
+    scales: list[FlowScale] = []  # one per frame with forward flow, each added to on a worker thread
     with ThreadPoolExecutor(max_workers=len(os.sched_getaffinity(0))) as pool:
         pending: list = []
         previous, current = None, _read_frame(seq, 0, flags)
@@ -276,6 +277,9 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
             following = _read_frame(seq, index + 1, flags) if index + 1 < seq.frame_count else None
             jobs = _frame_jobs(out, seq, flags, index, current, previous, following)
             submitted = [pool.submit(job) for job in jobs]
+            if flags["flow"] and following is not None:  # the sequence's flow colour scale, frame by frame
+                scales.append(FlowScale())
+                submitted.append(pool.submit(scales[-1].add, current.left.forward))
             records += frame_records(seq.metadata["frames"][index], seq.drones(), current.ids,
                                      meshes, seq.K("left"), width, height)
             for future in pending:
@@ -287,8 +291,11 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
         for future in pending:
             future.result()
     if flags["flow"]:  # one colour scale for the whole sequence: once all its flow is written
+        scale = FlowScale()
+        for one in scales:
+            scale.merge(one)
         write_sequence_flow_viz([(out.training("flow", f, ".flo"), out.training("flow_viz", f, ".png"))
-                                 for f in range(1, seq.frame_count)])
+                                 for f in range(1, seq.frame_count)], scale.value())
     written(seq.frame_count)  # the last frame's, with the sequence's flow colour images
     if seq.supersample > 1:
         link_spring_tree(seq, out.spring, out.training)

@@ -132,27 +132,15 @@ def scale_document(scale: float) -> dict:
                       "faster than the scale darkened to 75 %; unknown flow black"}
 
 
-def write_sequence_flow_viz(frames: list[tuple[Path, Path]], threads: int | None = None) -> float | None:
-    """Colour-code a sequence's .flo files, ``frames`` = [(flo path, png path)], on one scale (FlowScale
-    over all of them; it is written to SCALE_FILE beside the first PNG) and return it (None: no frames)."""
+def write_sequence_flow_viz(frames: list[tuple[Path, Path]], scale: float, threads: int | None = None) -> None:
+    """Colour-code a sequence's .flo files, ``frames`` = [(flo path, png path)], on its one ``scale``
+    (FlowScale.value over all of them), and write the scale to SCALE_FILE beside the first PNG."""
     if not frames:
-        return None
-    workers = threads or len(os.sched_getaffinity(0))
-
-    def count(flo: Path) -> FlowScale:
-        one = FlowScale()
-        one.add(read_flo(flo))
-        return one
-
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        scale = FlowScale()
-        for one in pool.map(count, [flo for flo, _ in frames]):
-            scale.merge(one)
-        value = scale.value()
-        list(pool.map(lambda pair: write_flow_viz(pair[1], read_flo(pair[0]), value), frames))
+        return
+    with ThreadPoolExecutor(max_workers=threads or len(os.sched_getaffinity(0))) as pool:
+        list(pool.map(lambda pair: write_flow_viz(pair[1], read_flo(pair[0]), scale), frames))
     with atomic_write(Path(frames[0][1]).parent / SCALE_FILE) as tmp:
-        tmp.write_text(json.dumps(scale_document(value), indent=1) + "\n")
-    return value
+        tmp.write_text(json.dumps(scale_document(scale), indent=1) + "\n")
 
 
 def wheel_legend(size: int = 96) -> np.ndarray:
