@@ -63,8 +63,7 @@ def _frame(forward, up):
 def path_headings(tangents):
     """Unit horizontal headings along the path's direction; a vertical stretch keeps the last one."""
     flat = [np.array([t[0], t[1], 0.0]) for t in tangents]
-    valid = [f for f in flat if np.linalg.norm(f) > 1e-6]
-    heading = _unit(valid[0]) if valid else np.array([0.0, 1.0, 0.0])
+    heading = next((_unit(f) for f in flat if np.linalg.norm(f) > 1e-6), np.array([0.0, 1.0, 0.0]))
     out = []
     for f in flat:
         if np.linalg.norm(f) > 1e-6:

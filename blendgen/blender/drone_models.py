@@ -186,9 +186,9 @@ def _tube(bm, start, end, radius, segments=12, end_radius=None):
                           matrix=Matrix.Translation((start + end) / 2) @ rotation)
 
 
-def _cylinder(bm, radius, height, centre, segments=16):
+def _cylinder(bm, radius, height, centre):
     """A closed vertical cylinder."""
-    bmesh.ops.create_cone(bm, cap_ends=True, segments=segments, radius1=radius, radius2=radius, depth=height,
+    bmesh.ops.create_cone(bm, cap_ends=True, segments=16, radius1=radius, radius2=radius, depth=height,
                           matrix=Matrix.Translation(centre))
 
 
@@ -406,10 +406,10 @@ def _slab(bm, outline, thickness, z=0.0):
         bm.faces.new((bottom[i], bottom[j], top[j], top[i]))
 
 
-def _outline(length, leading, trailing, start=0.0, stop=1.0, steps=6):
+def _outline(length, leading, trailing, start=0.0, stop=1.0):
     """The polygon between a wing part's leading and trailing edges (functions of u = x / length) from
     u = start to stop: along the leading edge outwards, back along the trailing edge."""
-    us = [start + (stop - start) * k / steps for k in range(steps + 1)]
+    us = [start + (stop - start) * k / 6 for k in range(7)]
     back = [(u * length, trailing(u)) for u in reversed(us)]
     return [(u * length, leading(u)) for u in us] + back[leading(stop) == trailing(stop):]  # one tip point
 

@@ -7,6 +7,7 @@ import numpy as np
 
 from blendgen import __version__, conventions
 from blendgen.blender.compat import BLENDER_VERSION
+from blendgen.blender.drones import library_name
 
 VELOCITY_STEP = 0.05  # frames; finite-difference step for velocities
 
@@ -87,8 +88,8 @@ def collect(scene, recipe, views, drones):
         "drones": [{
             "id": d.id, "name": d.spec["name"], "class": d.object_class, "model": d.spec.get("model"),
             "library": d.library, "collection": d.collection,
-            "parts": list(d.parts), "propellers": [p.override_library.reference.name for p, _ in d.propellers],
-            "wings": [w.override_library.reference.name for w in d.wings],
+            "parts": list(d.parts), "propellers": [library_name(p) for p, _ in d.propellers],
+            "wings": [library_name(w) for w in d.wings],
         } for d in drones],
         "frames": frames,
     }

@@ -58,8 +58,9 @@ def build_scene(recipe, render_dir, library=None):
     linked from there."""
     library = Path(library or render_dir / LIBRARY_NAME)
     bpy.ops.wm.read_factory_settings(use_empty=True)  # an earlier sequence's models would rename the new ones
-    designs = {_collection(spec, object_class): spec["design"] for spec, object_class in _flyers(recipe)
-               if not spec.get("library")}
+    flyers = [(spec, object_class, _drone_source(spec, object_class, library))
+              for spec, object_class in _flyers(recipe)]
+    designs = {collection: spec["design"] for spec, _, (_, collection, _) in flyers if not spec.get("library")}
     if designs:
         with atomic_write(library) as temp, render.blender_writes(library):
             drone_models.write_library(temp, designs)
@@ -71,8 +72,7 @@ def build_scene(recipe, render_dir, library=None):
     scene.camera = views["left"]
     rng = random.Random(recipe["seed"])
     drones = []
-    for drone_id, (spec, object_class) in enumerate(_flyers(recipe), start=1):
-        source, collection, label = _drone_source(spec, object_class, library)
+    for drone_id, (spec, object_class, (source, collection, label)) in enumerate(flyers, start=1):
         first_index = 1 + sum(len(d.parts) for d in drones)
         drone = add_drone(scene, spec, drone_id, object_class, first_index, source, collection, label)
         path = flight.make_path(f"path_{spec['name']}", spec["flight"]["points"], spec["flight"]["smooth"],

@@ -66,7 +66,8 @@ def resolve_design(model, given, path, ctx):
         raise ctx.expected(path + ("wingspan",), f"a wingspan of at least 0.8 x the length "
                            f"({0.8 * design['length']:.3f} m; real birds span more than they are long)",
                            design["wingspan"])
-    reach = shape(design)["arm"] + shape(design)["hand"]
+    wing = shape(design)
+    reach = wing["arm"] + wing["hand"]
     if design["chord"] > reach:
         raise ctx.expected(path + ("chord",), f"a chord of at most the wing's length ({reach:.3f} m from the "
                            "shoulder to the tip)", design["chord"])
