@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from blendgen.formats.dpt import write_dpt
+from blendgen.formats.flow_viz import FlowScale
 from blendgen.stats import StatsError, compute_stats, main_stats
 from conftest import blendgen
 from blendgen.stats.collect import Accumulator, add_flow, add_image
@@ -118,6 +119,16 @@ def test_rotation_field_gives_uniform_direction_histogram():
     moving = np.count_nonzero(inside & (np.hypot(x, y) * 0.1 >= 0.1))
     assert counts[0] == counts[-1] == 0 and counts.sum() == moving
     assert np.abs(counts[1:-1] / counts[1:-1].mean() - 1).max() < 0.1
+
+
+def test_the_flow_colour_scale_of_the_stats_is_the_exporters_on_a_step():
+    # speed 2 px/frame exactly (1.2, 1.6): in float32 it rounds onto the step 2, in float64 just above it
+    flow = np.dstack([np.full((4, 5), 1.2, np.float32), np.full((4, 5), 1.6, np.float32)])
+    exported = FlowScale()
+    exported.add(flow)  # as export_sequence counts a frame
+    acc = Accumulator()
+    add_flow(acc, flow, None)
+    assert acc.flow_scale.value() == exported.value() == 2.0
 
 
 def test_constant_grey_image_is_one_luminance_bin(tmp_path):

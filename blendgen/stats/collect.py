@@ -67,7 +67,7 @@ def add_flow(acc: Accumulator, flow: np.ndarray, drone: np.ndarray | None) -> No
     acc.add("flow_u", u)
     acc.add("flow_v", v)
     acc.add("flow_speed", speed, total=True)
-    acc.flow_scale.add_speeds(speed)
+    acc.flow_scale.add(flow)  # as the exporter counts it (float32 speeds), so both give the same scale
     moving = speed >= DIRECTION_MIN_SPEED
     acc.add("flow_direction", np.degrees(np.arctan2(-v[moving], u[moving])) % 360.0)
     acc.add("flow_du_dx", np.diff(u, axis=1))
