@@ -132,12 +132,12 @@ def scale_document(scale: float) -> dict:
                       "faster than the scale darkened to 75 %; unknown flow black"}
 
 
-def write_sequence_flow_viz(frames: list[tuple[Path, Path]], scale: float, threads: int | None = None) -> None:
+def write_sequence_flow_viz(frames: list[tuple[Path, Path]], scale: float) -> None:
     """Colour-code a sequence's .flo files, ``frames`` = [(flo path, png path)], on its one ``scale``
     (FlowScale.value over all of them), and write the scale to SCALE_FILE beside the first PNG."""
     if not frames:
         return
-    with ThreadPoolExecutor(max_workers=threads or len(os.sched_getaffinity(0))) as pool:
+    with ThreadPoolExecutor(max_workers=len(os.sched_getaffinity(0))) as pool:
         list(pool.map(lambda pair: write_flow_viz(pair[1], read_flo(pair[0]), scale), frames))
     with atomic_write(Path(frames[0][1]).parent / SCALE_FILE) as tmp:
         tmp.write_text(json.dumps(scale_document(scale), indent=1) + "\n")

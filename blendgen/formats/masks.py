@@ -12,13 +12,13 @@ from blendgen.atomic import atomic_write
 
 
 # zlib level 1: several times faster than OpenCV's default (3) on flow and mask images, a few % larger
-PNG_COMPRESSION = [cv2.IMWRITE_PNG_COMPRESSION, 1]
+PNG_COMPRESSION = 1  # zlib level: fast, for the dataset's many PNGs
 
 
-def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
+def write_png(path: str | os.PathLike, image: np.ndarray, compression: int = PNG_COMPRESSION) -> None:
     """Write an array as PNG exactly as given (OpenCV channel order: BGR). Encoded in memory and written
     by Python, so a write that fails (a full disk) raises the OSError that says why."""
-    ok, encoded = cv2.imencode(".png", np.ascontiguousarray(image), PNG_COMPRESSION)
+    ok, encoded = cv2.imencode(".png", np.ascontiguousarray(image), [cv2.IMWRITE_PNG_COMPRESSION, compression])
     if not ok:
         raise ValueError(f"OpenCV could not encode {path} ({image.dtype} {image.shape})")
     with atomic_write(path) as tmp:
@@ -86,12 +86,12 @@ def read_mask8(path: str | os.PathLike) -> np.ndarray:
     return image != 0
 
 
-def write_png_rgb(path: str | os.PathLike, rgb: np.ndarray) -> None:
+def write_png_rgb(path: str | os.PathLike, rgb: np.ndarray, compression: int = PNG_COMPRESSION) -> None:
     """Write an 8-bit RGB image (H,W,3)."""
     rgb = np.asarray(rgb)
     if rgb.dtype != np.uint8 or rgb.ndim != 3 or rgb.shape[2] != 3:
         raise ValueError(f"rgb must be uint8 (H,W,3), got {rgb.dtype} {rgb.shape}")
-    write_png(path, rgb[..., ::-1])
+    write_png(path, rgb[..., ::-1], compression)
 
 
 def read_png_rgb(path: str | os.PathLike) -> np.ndarray:

@@ -18,17 +18,17 @@ def _listed(items: list[str]) -> str:
     return ", ".join(items[:LISTED]) + (f" and {len(items) - LISTED} more" if len(items) > LISTED else "")
 
 
-def _beyond(entry: dict) -> list[str]:
-    """'key: n below edge and m above edge unit (share)' per histogram with values outside its fixed bins."""
+def _beyond(entry: dict, skip: tuple[str, ...] = ()) -> list[str]:
+    """'key: n below edge and m above edge unit (share)' per histogram (but ``skip``) with values outside
+    its fixed bins."""
     found = []
     for key, hist in entry["histograms"].items():
         outside = hist.get("below", 0) + hist.get("above", 0)
-        if key not in HISTOGRAMS or not outside:
+        if key not in HISTOGRAMS or key in skip or not outside:
             continue
-        sides = [f"{text.number(hist[side])} {side} {text.number(hist['edges'][end], 4)}"
-                 for side, end in (("below", 0), ("above", -1)) if hist[side]]
         total = outside + sum(hist["counts"])
-        found.append(f"{text.words(key)}: {' and '.join(sides)} {hist['unit']} ({text.share(outside / total, 2)})")
+        found.append(f"{text.words(key)}: {' and '.join(text.outside(hist, 4))} {hist['unit']} "
+                     f"({text.share(outside / total, 2)})")
     return found
 
 
@@ -36,11 +36,11 @@ def _variety(entry: dict, warn) -> None:
     sequences = entry["sequences"]
     if len(sequences) == 1:
         warn("one_sequence", "The dataset has a single sequence: one scene, one lighting and one camera path.")
-    for key, what in (("scene", "scene"), ("lighting", "lighting")):
+    for key in ("scene", "lighting"):
         values = {s[key] for s in sequences}
         if len(sequences) > 1 and len(values) == 1 and values != {"unknown"}:
             shown = text.lighting(sequences[0]["lighting_settings"]) if key == "lighting" else values.pop()
-            warn(f"one_{key}", f"All {len(sequences)} sequences have the same {what} ({shown}).")
+            warn(f"one_{key}", f"All {len(sequences)} sequences have the same {key} ({shown}).")
     drones = [d for s in sequences for d in s["drones"] if d["class"] == DRONE]
     models = {d["model"] for d in drones if d["model"] is not None}
     if len(drones) > 1 and len(models) == 1:
@@ -75,14 +75,14 @@ def check(entry: dict) -> list[dict]:
         warn("flow_beyond_bins", f"{text.number(flow['above'])} flow pixels ({text.share(flow['above'] / total, 2)}) "
                                  f"move faster than {text.number(flow['edges'][-1])} px/frame, beyond the top bin of "
                                  "the flow histograms: counted as 'above', left out of the plots and comparisons.")
-    beyond = [b for b in _beyond(entry) if not b.startswith("flow speed:")]
+    beyond = _beyond(entry, skip=("flow_speed",))  # flow_beyond_bins has said it
     if beyond:
         warn("values_beyond_bins", "Values outside the fixed bins (counted as 'below'/'above', left out of the "
                                    f"plots and comparisons): {'; '.join(beyond)}.")
     labelled = [s for s in sequences if s["frames_without_drones"] is not None]
     empty = [s for s in labelled if s["frames_without_drones"]]
     if empty:
-        count = sum(len(s["frames_without_drones"]) for s in empty)
+        count = summary["frames_without_drones"]
         frames = sum(s["frames"] for s in labelled)
         where = _listed([f"{s['name']} (frame{'s' if len(s['frames_without_drones']) > 1 else ''} "
                          f"{text.frames(s['frames_without_drones'])})" for s in empty])
@@ -103,6 +103,6 @@ def check(entry: dict) -> list[dict]:
         if hits:
             warn(f"{name}_sequences", f"Sequences {what}: {_listed(hits)}.")
     if len(summary["resolutions"]) > 1:
-        sizes = ", ".join(r.replace("x", "×") for r in summary["resolutions"])
+        sizes = ", ".join(map(text.resolution, summary["resolutions"]))
         warn("mixed_resolutions", f"Sequences differ in resolution ({sizes} px).")
     return found

@@ -13,8 +13,9 @@ import cv2
 import numpy as np
 from matplotlib import colormaps
 
-from blendgen.atomic import atomic_write, remove
+from blendgen.atomic import remove
 from blendgen.formats.flow_viz import flow_to_color, wheel_legend
+from blendgen.formats.masks import write_png_rgb
 from blendgen.stats.layout import Sequence, scan
 from blendgen.stats.readers import read_depth, read_flow, read_image, read_instance_ids, read_objects
 
@@ -53,11 +54,7 @@ def picked(count: int, limit: int) -> list[int]:
 
 
 def _png(path: Path, rgb: np.ndarray, written: set[Path]) -> None:
-    ok, data = cv2.imencode(".png", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_PNG_COMPRESSION, 9])
-    if not ok:
-        raise ValueError(f"OpenCV could not encode {path}")
-    with atomic_write(path) as tmp:
-        tmp.write_bytes(data.tobytes())
+    write_png_rgb(path, rgb, compression=9)  # the report's few images: small over fast
     written.add(path)
 
 

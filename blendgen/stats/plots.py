@@ -145,9 +145,7 @@ def _outside(doc: dict, keys: tuple[str, ...]) -> str:
         for key in keys:
             hist = entry["histograms"].get(key)
             if hist and key not in entry.get("fitted_histograms", {}) and hist["below"] + hist["above"]:
-                sides = [f"{text.number(hist[s])} {s} {text.number(hist['edges'][0 if s == 'below' else -1])}"
-                         for s in ("below", "above") if hist[s]]
-                parts.append(f"{entry['name']}, {text.words(key)}: {' and '.join(sides)} {hist['unit']}")
+                parts.append(f"{entry['name']}, {text.words(key)}: {' and '.join(text.outside(hist))} {hist['unit']}")
     return f" Not drawn, outside the fixed bins: {'; '.join(parts)}." if parts else ""
 
 

@@ -43,15 +43,10 @@ DRONE_HEADER = ("Sequence", "Drone (id)", "Model", "Colour", "Frames visible (of
 
 def _one(value, fmt) -> str:
     if isinstance(value, list):
-        return ", ".join(resolution(v) if fmt == "size" else str(v) for v in value) or text.NONE
+        return ", ".join(text.resolution(v) if fmt == "size" else str(v) for v in value) or text.NONE
     if fmt == "%":
         return text.share(value)
     return text.number(value) if fmt in ("n", "size") or isinstance(value, int) else text.number(value, fmt)
-
-
-def resolution(size: str) -> str:
-    """"160x120" as "160×120"."""
-    return size.replace("x", "×")
 
 
 def cell(summary: dict, keys: tuple[str, ...], fmt) -> str:
@@ -91,8 +86,6 @@ def comparison_rows(comparison: dict) -> list[tuple[str, str, str, str]]:
              s["emd_unit"] if s["emd"] is not None else "") for key, s in comparison["statistics"].items()]
 
 
-
-
 def lighting(sequence: dict) -> str:
     return text.lighting(sequence["lighting_settings"]) if sequence["lighting_settings"] else sequence["lighting"]
 
@@ -102,7 +95,7 @@ def sequence_row(s: dict) -> tuple[str, ...]:
     drones = sum(d["class"] == DRONE for d in s["drones"])
     labelled = (text.number(drones), text.number(s["annotations"]), text.number(len(empty))) \
         if empty is not None else (text.NONE,) * 3
-    return (s["name"], text.number(s["frames"]), ", ".join(map(resolution, s["resolutions"])) or text.NONE,
+    return (s["name"], text.number(s["frames"]), ", ".join(map(text.resolution, s["resolutions"])) or text.NONE,
             s["scene"], lighting(s), *labelled,
             f"{text.number(s['flow_speed_mean'])} / {text.number(s['flow_speed_p99'])}"
             if s["flow_speed_mean"] is not None else text.NONE,

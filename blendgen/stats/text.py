@@ -39,6 +39,17 @@ def span(pair, unit: str = "", digits: int = 3) -> str:
     return (low if low == high else f"{low}–{high}") + (f" {unit}" if unit else "")
 
 
+def resolution(size: str) -> str:
+    """"160x120" as "160×120"."""
+    return size.replace("x", "×")
+
+
+def outside(hist: dict, digits: int = 3) -> list[str]:
+    """A histogram's values outside its fixed bins, per side: "n below edge", "m above edge"."""
+    return [f"{number(hist[side])} {side} {number(hist['edges'][end], digits)}"
+            for side, end in (("below", 0), ("above", -1)) if hist[side]]
+
+
 def box(size) -> str:
     return NONE if not size else f"{size[0]}×{size[1]}"
 
