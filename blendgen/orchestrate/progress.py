@@ -14,6 +14,7 @@ import datetime
 import json
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 from tqdm import tqdm
@@ -36,6 +37,11 @@ class Progress:
         self.stream = stream or sys.stderr
         self.work = dict(work)
         self.counted = dict.fromkeys(self.work, 0)
+        # running sums, kept in step by _count, so that each event costs the same however many units run
+        self.total, self.done = Counter(), Counter()  # frames per kind: to run, and counted
+        for unit, frames in self.work.items():
+            self.total[unit.kind] += frames
+        self.finished = sum(frames == 0 for frames in self.work.values())  # units whose frames all counted
         self.failed = 0
         self.recent = {kind: [] for kind in DONE}  # seconds of the last frames of each kind
         self.started = time.monotonic()
@@ -44,10 +50,17 @@ class Progress:
             if self.work and self.stream.isatty() else None
 
     def _total(self, kind=None) -> int:
-        return sum(n for u, n in self.work.items() if kind in (None, u.kind))
+        return self.total[kind] if kind else sum(self.total.values())
 
     def _done(self, kind=None) -> int:
-        return sum(n for u, n in self.counted.items() if kind in (None, u.kind))
+        return self.done[kind] if kind else sum(self.done.values())
+
+    def _count(self, unit, frames: int) -> None:
+        """Set the unit's counted frames, and the sums with them."""
+        before = self.counted[unit]
+        self.done[unit.kind] += frames - before
+        self.finished += (frames == self.work[unit]) - (before == self.work[unit])
+        self.counted[unit] = frames
 
     def _per_frame(self, kind) -> float | None:
         recent = self.recent[kind]
@@ -71,8 +84,7 @@ class Progress:
                 per = self._per_frame(kind)
                 timed = f" ({per:.2f} s/frame)" if per else ""
                 parts.append(f"{verb} {self._done(kind)}/{self._total(kind)}{timed}")
-        units = sum(self.counted[u] == n for u, n in self.work.items())
-        parts.append(f"units {units}/{len(self.work)}" + (f", {self.failed} failed" if self.failed else ""))
+        parts.append(f"units {self.finished}/{len(self.work)}" + (f", {self.failed} failed" if self.failed else ""))
         eta = self.eta()
         parts.append(f"ETA {clock(eta) if eta is not None else '-:--:--'}")
         return ", ".join(parts)
@@ -89,7 +101,7 @@ class Progress:
             print(text, file=self.stream, flush=True)
 
     def frame(self, unit, frame: int, seconds: float) -> None:
-        self.counted[unit] += 1
+        self._count(unit, self.counted[unit] + 1)
         self.recent[unit.kind] = (self.recent[unit.kind] + [seconds])[-20:]
         if self.bar is not None:
             self._show()
@@ -98,11 +110,14 @@ class Progress:
 
     def restart(self, unit) -> None:
         """The unit runs again from its start."""
-        self.counted[unit] = 0
+        self._count(unit, 0)
         self._show()
 
     def fail(self, unit) -> None:
         """The unit failed for good: its frames leave the count."""
+        self._count(unit, 0)
+        self.total[unit.kind] -= self.work[unit]
+        self.finished -= self.work[unit] == 0
         del self.work[unit], self.counted[unit]
         self.failed += 1
         self._show()
