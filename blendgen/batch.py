@@ -10,7 +10,6 @@ render from there) and rendered into ``DIR``.
 
 from __future__ import annotations
 
-import copy
 import os
 import random
 import re
@@ -34,10 +33,15 @@ def _number(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _is_draw(value) -> bool:
+    """Whether a value is a draw: ``{range: ...}`` or ``{choice: ...}``."""
+    return isinstance(value, dict) and len(value) == 1 and next(iter(value)) in DRAWS
+
+
 def is_batch(data) -> bool:
     """Whether recipe data holds a range or a choice anywhere: a batch recipe, not a sequence's."""
     if isinstance(data, dict):
-        return (len(data) == 1 and next(iter(data)) in DRAWS) or any(map(is_batch, data.values()))
+        return _is_draw(data) or any(map(is_batch, data.values()))
     return isinstance(data, list) and any(map(is_batch, data))
 
 
@@ -47,7 +51,7 @@ def _draw(value, rng, path, fail, lines, drawn_lines, at=()):
     recipe's line (from ``lines``) of every concrete key path, for errors."""
     if path in lines:
         drawn_lines[at] = lines[path]
-    if isinstance(value, dict) and len(value) == 1 and next(iter(value)) in DRAWS:
+    if _is_draw(value):
         (kind, arg), = value.items()
         if kind == "range":
             if not (isinstance(arg, list) and len(arg) == 2 and all(map(_number, arg)) and arg[0] <= arg[1]):
@@ -117,7 +121,7 @@ def resolve_batch(batch_file, count: int, seed: int, overrides=None) -> list[tup
     resolved, problems = [], []
     for recipe, lines in _expansions(batch_file, count, seed):
         try:
-            resolved.append((recipe, resolve_recipe(copy.deepcopy(recipe), batch_file, lines, overrides,
+            resolved.append((recipe, resolve_recipe(recipe, batch_file, lines, overrides,
                                                     note=f"sequence {recipe['name']} of seed {seed}")))
         except RecipeError as error:
             problems.append(str(error))

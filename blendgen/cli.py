@@ -112,8 +112,9 @@ def _add_run_arguments(parser):
 
 
 def _add_batch_arguments(parser, count_required: bool):
-    parser.add_argument("--count", type=int, required=count_required, metavar="N",
-                        help="number of sequences" + ("" if count_required else " of a batch recipe (default 100)"))
+    parser.add_argument("--count", type=int, required=count_required, default=None if count_required else 100,
+                        metavar="N", help="number of sequences" + ("" if count_required else
+                                                                   " of a batch recipe (default 100)"))
     parser.add_argument("--seed", type=int, default=0, metavar="S",
                         help="batch seed: the same seed gives the same sequences (default 0)")
 
@@ -176,7 +177,7 @@ def _validate(args):
     status = 0
     for path in args.recipe:
         try:
-            batch, recipes = _load(path, render_overrides(args), 100 if args.count is None else args.count, args.seed)
+            batch, recipes = _load(path, render_overrides(args), args.count, args.seed)
         except UserError as error:
             _report(error)
             status = 2

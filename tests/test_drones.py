@@ -10,7 +10,7 @@ import pytest
 from blendgen import conventions
 from blendgen.recipe import RecipeError, load_recipe
 from blendgen.recipe.family import PRESETS, collection_name
-from blendgen.recipe.schema import DRONE_MATERIALS, DRONE_MODELS
+from blendgen.recipe.schema import DRONE_MATERIALS
 from conftest import blendgen, drone_ids, load_metadata, tiny_recipe, write_recipe
 
 # documented sizes (docs/recipe.md, "Drone models"): x (right) by y (forward) by z (up), metres, rotor discs
@@ -41,17 +41,17 @@ def test_schema_names_every_model_and_material():
 
     from blendgen.blender.drone_models import MATERIALS
 
-    assert DRONE_MODELS == list(PRESETS) == list(SIZES)
+    assert list(PRESETS) == list(SIZES)
     assert DRONE_MATERIALS == list(MATERIALS)
 
 
 def test_every_model_and_material_validates(tmp_path):
     drones = [{"name": f"{model}-{material}", "model": model, "material": material,
                "flight": {"points": [[0, 0, 1], [1, 0, 1]]}}
-              for model in DRONE_MODELS for material in DRONE_MATERIALS]
+              for model in PRESETS for material in DRONE_MATERIALS]
     recipe = load_recipe(write_recipe(tmp_path, tiny_recipe(drones=drones)))
     assert [(d["model"], d["material"]) for d in recipe["drones"]] == \
-        [(m, mat) for m in DRONE_MODELS for mat in DRONE_MATERIALS]
+        [(m, mat) for m in PRESETS for mat in DRONE_MATERIALS]
     assert all(d["design"] == PRESETS[d["model"]] for d in recipe["drones"])
     assert load_recipe(write_recipe(tmp_path, tiny_recipe()))["drones"][0]["material"] == "plastic"
 

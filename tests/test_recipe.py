@@ -254,6 +254,16 @@ def test_bad_yaml_syntax(tmp_path, text, line, words):
 
 # --- what the YAML reader gives ------------------------------------------------------------
 
+@pytest.mark.parametrize("number", ["9" * 31, "-" + "9" * 31, "0x" + "F" * 26, "0b" + "1" * 100])
+def test_numbers_of_more_than_30_digits_are_refused_on_their_line(tmp_path, number):
+    path = tmp_path / "n.yaml"
+    path.write_text(f"name: n\nseed: {number}\n")
+    with pytest.raises(RecipeError, match=r"n\.yaml:2: invalid YAML: a number of more than 30 digits"):
+        load_yaml(path)
+    path.write_text("name: n\nseed: " + "9" * 30 + "\n")
+    assert load_yaml(path)[0]["seed"] == int("9" * 30)
+
+
 @pytest.mark.parametrize("path", YAML_FILES, ids=lambda p: p.name)
 def test_repo_files_read_as_pyyaml_reads_them(path):
     assert load_yaml(path)[0] == yaml.safe_load(path.read_text())

@@ -45,6 +45,7 @@ def resolve_recipe(data, file, lines: dict, overrides: dict | None = None, note:
                  if v is not None}
         check(schema.OVERRIDES, given, ("overrides",), Context(file, {}, os.getcwd()))
         if isinstance(data, dict):
+            data = dict(data)  # the caller's stays as given: only top-level keys change, render is new
             for key, value in given.items():
                 render = data.get("render")
                 if key != "samples":

@@ -15,7 +15,7 @@ import math
 import random
 from bisect import bisect_right
 
-from .errors import RecipeError, format_path
+from .errors import RecipeError
 from .validate import Bool, Map, Num, Str, Variants
 from .yamlio import read_text
 
@@ -346,9 +346,7 @@ def _resolve(flight, path, recipe, observer, ctx):
     yaw = None
     fixed = flight["yaw"]
     if flight["csv"] is not None:
-        line = ctx.line(path + ("csv",))
-        note = f"referenced from {ctx.file}" + (f":{line}" if line else "") + f" {format_path(path + ('csv',))}"
-        position, yaw_at = _read_csv(flight["csv"], (frames - 1) / fps, note)
+        position, yaw_at = _read_csv(flight["csv"], (frames - 1) / fps, ctx.referenced(path + ("csv",)))
         yaw = None if yaw_at is None else [round(yaw_at((k - 1) / fps), 9) for k in range(1, frames + 1)]
         where = path + ("csv",)
     else:

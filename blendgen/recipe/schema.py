@@ -27,7 +27,6 @@ CAMERA_PRESETS = {
     # Parrot AR.Drone front camera: 92 deg horizontal fov, mono, 1280x720.
     "ardrone_front": {"fov": 92.0, "baseline": None, "resolution": [1280, 720]},
 }
-DRONE_MODELS = list(family.PRESETS)  # the presets of the drone family (blendgen/recipe/family.py)
 # body finishes of the built-in material (blendgen/blender/drone_models.py MATERIALS)
 DRONE_MATERIALS = ["plastic", "matte", "metallic", "carbon"]
 OUTPUTS = ["flow", "backward_flow", "depth", "radial_depth", "disparity", "stereo_matching",

@@ -38,11 +38,16 @@ class Context:
     def expected(self, path, what: str, got, hint: str = "") -> RecipeError:
         return self.fail(path, f"expected {what}, got {short_repr(got)}{hint}")
 
+    def referenced(self, via) -> str:
+        """The note of errors in a file that key path ``via`` of this one names: where it was referenced
+        from (and this file's own note)."""
+        here = f"referenced from {self.file}" + (f":{self.line(via)}" if self.line(via) else "")
+        return here + f" {format_path(via)}" + (f"; {self.note}" if self.note else "")
+
     def load_document(self, abs_path: str, spec, via):
         """Validate another YAML file (e.g. a trajectory) against ``spec``; errors point into it
         and mention where it was referenced from."""
-        here = f"referenced from {self.file}" + (f":{self.line(via)}" if self.line(via) else "")
-        here += f" {format_path(via)}" + (f"; {self.note}" if self.note else "")
+        here = self.referenced(via)
         try:
             data, lines = self.load_yaml(abs_path)
         except RecipeError as e:

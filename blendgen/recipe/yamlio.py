@@ -57,31 +57,7 @@ def load_yaml(path):
         data, lines = _load(text, path)
     except RecursionError:
         raise RecipeError(f"invalid YAML: nested more than {MAX_DEPTH} levels deep", file=path) from None
-    _check_size(data, path, lines)
     return data, lines
-
-
-def _check_size(data, path, lines) -> None:
-    """Refuse documents nested deeper than MAX_DEPTH or with numbers of more than MAX_DIGITS digits."""
-    stack = [(data, ())]
-    while stack:
-        value, at = stack.pop()
-        if len(at) > MAX_DEPTH:
-            raise RecipeError(f"invalid YAML: nested more than {MAX_DEPTH} levels deep", file=path,
-                              line=_line(lines, at))
-        if isinstance(value, dict):
-            stack += [(v, at + (k,)) for k, v in value.items()]
-        elif isinstance(value, list):
-            stack += [(v, at + (i,)) for i, v in enumerate(value)]
-        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** MAX_DIGITS:
-            raise RecipeError(f"invalid YAML: a number of more than {MAX_DIGITS} digits", file=path,
-                              line=_line(lines, at))
-
-
-def _line(lines, path):
-    while path and path not in lines:
-        path = path[:-1]
-    return lines.get(path)
 
 
 def _load(text: str, path):
@@ -131,7 +107,10 @@ class _Converter:
                 self.fail(f"the tag {node.tag!r} is not supported", node)
             if node.tag in (_TAG + "int", _TAG + "float") and sum(c.isdigit() for c in node.value) > MAX_DIGITS:
                 self.fail(f"a number of more than {MAX_DIGITS} digits: {node.value[:20]!r}...", node)
-            return self.loader.construct_object(node)
+            value = self.loader.construct_object(node)
+            if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** MAX_DIGITS:
+                self.fail(f"a number of more than {MAX_DIGITS} digits: {node.value[:20]!r}...", node)  # 0x...
+            return value
         if id(node) in self.active:
             self.fail("recursive aliases are not supported", node)
         self.active.add(id(node))
