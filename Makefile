@@ -14,7 +14,7 @@ ifneq ($(shell command -v pyenv),)
 export PYENV_VERSION ?= $(shell pyenv versions --bare | grep -E '^3\.1[13]\.[0-9]+$$' | sort -rV | paste -sd:)
 endif
 
-.PHONY: install demo test clean
+.PHONY: install demo test sim2real clean
 
 install: $(STAMP)
 	@echo "blendgen is installed in $(VENV); activate it with: . $(VENV)/bin/activate"
@@ -39,6 +39,12 @@ demo: $(STAMP)
 
 test: $(STAMP) $(if $(LOADERS),$(VENV)/.installed-loaders)
 	BLENDGEN_LOADERS=$(LOADERS) $(VENV)/bin/python -m pytest -q
+
+# the sim-to-real benchmark (docs/sim2real.md) needs the loaders extra (torch, ultralytics): on 4.5 LTS's Python,
+# make sim2real BPY=4.5.17 REAL=../shared/real_drones_dev [SIM2REAL_ARGS=--detector]
+REAL ?= ../shared/real_drones_dev
+sim2real: $(STAMP) $(VENV)/.installed-loaders
+	$(VENV)/bin/python benchmarks/sim2real.py --real $(REAL) $(SIM2REAL_ARGS)
 
 clean:
 	rm -rf out .pytest_cache
