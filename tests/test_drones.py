@@ -17,9 +17,11 @@ from conftest import blendgen, drone_ids, load_metadata, tiny_recipe, write_reci
 # included
 SIZES = {"micro_quad": (0.21, 0.24, 0.10), "large_quad": (0.50, 0.50, 0.18), "ardrone": (0.52, 0.45, 0.07),
          "hexacopter": (0.56, 0.51, 0.17), "racer_250": (0.304, 0.304, 0.05), "camera_quad": (0.488, 0.488, 0.196),
-         "hexa_900": (1.28, 1.16, 0.328), "fixed_wing": (1.50, 1.00, 0.27)}
+         "hexa_900": (1.28, 1.16, 0.328), "f450": (0.573, 0.573, 0.225), "mavic": (0.455, 0.429, 0.122),
+         "matrice": (1.167, 1.167, 0.502), "hubsan_x4": (0.12, 0.12, 0.044), "fixed_wing": (1.50, 1.00, 0.27)}
 PROPELLER_COUNTS = {"micro_quad": 4, "large_quad": 4, "ardrone": 4, "hexacopter": 6, "racer_250": 4,
-                    "camera_quad": 4, "hexa_900": 6, "fixed_wing": 1}
+                    "camera_quad": 4, "hexa_900": 6, "f450": 4, "mavic": 4, "matrice": 4, "hubsan_x4": 4,
+                    "fixed_wing": 1}
 # designs beyond the presets: rotor counts, frames, body shapes, gear and boxes the presets do not show
 VARIANTS = {
     "tri": ("racer_250", {"rotors": 3, "frame": "plus", "body": "box", "landing_gear": "legs", "blades": 2}),
@@ -33,7 +35,8 @@ PLACES = {"micro_quad": (-1.1, 0.8, 4.5), "racer_250": (-0.55, 0.8, 4.5), "racer
           "tri": (0.55, 0.8, 4.5), "ardrone": (1.1, 0.8, 4.5), "camera_quad": (-0.5, 0.3, 4.5),
           "large_quad": (-1.2, -0.75, 1.0), "hexacopter": (-0.3, -0.75, 1.0), "h6": (0.6, -0.75, 1.0),
           "octo": (1.7, -0.75, 1.0), "hexa_900": (-2.5, -1.5, 1.0), "fixed_wing": (-0.5, -1.95, 1.0),
-          "puller": (1.6, -1.95, 1.0)}
+          "puller": (1.6, -1.95, 1.0), "hubsan_x4": (0.1, 0.3, 4.5), "mavic": (0.75, 0.3, 4.5),
+          "f450": (2.8, -0.75, 1.0), "matrice": (-2.6, 0.5, 1.0)}
 
 
 def test_schema_names_every_model_and_material():
@@ -122,8 +125,8 @@ def family_render(tmp_path_factory):
     for k, (name, (x, y, z)) in enumerate(PLACES.items()):
         model, design = VARIANTS.get(name, (name.removesuffix("_b"), None))
         drones.append({"name": name, "model": model, **({"design": design} if design else {}),
-                       "material": DRONE_MATERIALS[k % 4], "color": [0.9, 0.3 + 0.05 * k, 0.1],
-                       "accent": [0.1, 0.1, 0.05 * k], "rpm": 3000,
+                       "material": DRONE_MATERIALS[k % 4], "color": [0.9, 0.3 + 0.04 * k, 0.1],
+                       "accent": [0.1, 0.1, 0.04 * k], "rpm": 3000,
                        "flight": {"points": [[x, y, z], [x, y + 0.001, z]], "smooth": False}})
     recipe = tiny_recipe(name="family", frames=2, resolution=[320, 240], render={"samples": 1},
                          camera={"fov": 60, "position": [0, 0, 7], "look_at": [0, 0.0001, 0]}, drones=drones)

@@ -258,7 +258,7 @@ def _multirotor(design):
     """(body mesh builder, [Part]) of a multirotor design."""
     bx, by, bz = design["body_size"]
     prop_r = design["prop_diameter"] / 2
-    arm_w = max(0.006, 0.07 * design["arm_length"])
+    arm_w = design["arm_width"]
     arm_t = 0.7 * arm_w
     motor_r = 0.003 + 0.11 * prop_r
     motor_h = 1.6 * motor_r

@@ -25,6 +25,7 @@ MULTIROTOR = Map({
     "frame": Str(choices=["x", "plus", "h"], doc="x: no rotor straight ahead; plus: one; h: arms sideways "
                  "from a spine (even rotor counts)"),
     "arm_length": Num(0.03, 2, doc="m from the centre to each motor axis (before stretch)"),
+    "arm_width": Num(0.002, 0.3, doc="m, the arms' width (their thickness is 0.7 x it)"),
     "stretch": Num(0.5, 2, doc="scales the rotor layout along y (1: regular)"),
     "body": Str(choices=["box", "shell", "open"], doc="box, rounded shell or open frame (two plates on standoffs)"),
     "body_size": Vec(Num(0.01, 1), 3, doc="[x, y, z] m"),
@@ -62,6 +63,7 @@ def _multirotor(**keys):
               "landing_gear": "legs", "gear_height": 0.07, "gimbal": False, "battery": False, "payload": False,
               "leds": False}
     design.update(keys)
+    design.setdefault("arm_width", max(0.006, 0.07 * design["arm_length"]))  # 7 % of the arm
     return design
 
 
@@ -86,6 +88,21 @@ PRESETS = {
     # 900 mm diagonal hexacopter (S900 class: 15-inch propellers, skids, gimbal, battery): 128 x 116 x 32.8 cm
     "hexa_900": _multirotor(rotors=6, arm_length=0.45, body_size=[0.24, 0.24, 0.06], prop_diameter=0.38,
                             landing_gear="skids", gear_height=0.22, gimbal=True, battery=True, leds=True),
+    # the airframes of real footage (the real development set flies an F450, a Phantom 4 and a Hubsan):
+    # F450: 450 mm diagonal open frame, broad arms, 10-inch propellers, tall legs: 57.3 x 57.3 x 22.5 cm
+    "f450": _multirotor(arm_length=0.225, arm_width=0.035, body="open", body_size=[0.14, 0.14, 0.05],
+                        prop_diameter=0.254, gear_height=0.15),
+    # Mavic-class folding quad, arms unfolded: 354 mm diagonal, long narrow shell, gimbal, no gear:
+    # 45.5 x 42.9 x 12.2 cm
+    "mavic": _multirotor(arm_length=0.18, stretch=0.9, arm_width=0.02, body="shell", body_size=[0.09, 0.21, 0.08],
+                         prop_diameter=0.2, landing_gear="none", gimbal=True),
+    # Matrice-class industrial quad: 895 mm diagonal, 21-inch propellers, skids, gimbal, payload, battery:
+    # 116.7 x 116.7 x 50.2 cm
+    "matrice": _multirotor(arm_length=0.4475, arm_width=0.05, body_size=[0.3, 0.36, 0.14], prop_diameter=0.533,
+                           landing_gear="skids", gear_height=0.25, gimbal=True, battery=True, payload=True),
+    # Hubsan-class toy quad (H107-like): 92 mm diagonal, 55 mm propellers, short legs, LEDs: 12 x 12 x 4.4 cm
+    "hubsan_x4": _multirotor(arm_length=0.046, arm_width=0.012, body="shell", body_size=[0.055, 0.075, 0.025],
+                             prop_diameter=0.055, gear_height=0.012, leds=True),
     # 1.5 m wingspan pusher survey plane with twin tail booms: 150 x 100 x 27 cm
     "fixed_wing": {"kind": "fixed_wing", "wingspan": 1.5, "length": 1.0, "chord": 0.2, "prop": "pusher",
                    "prop_diameter": 0.2, "blades": 2, "gimbal": True, "leds": True},
@@ -148,6 +165,7 @@ def _draw_multirotor(rng, fixed):
     draw("gear_height", lambda: round(min(side * rng.uniform(0.15, 0.4), 0.5), 4))
     for key, chance in (("gimbal", 0.5), ("battery", 0.5), ("payload", 0.25), ("leds", 0.6)):
         draw(key, lambda: rng.random() < chance)
+    draw("arm_width", lambda: round(max(0.006, design["arm_length"] * rng.uniform(0.05, 0.16)), 4))
     return design
 
 
