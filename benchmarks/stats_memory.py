@@ -34,15 +34,15 @@ VARIANTS = 4
 TOLERANCE = 0.10
 
 
-def _variant_files(folder: Path, k: int) -> dict[str, Path]:
+def _variant_files(folder: Path, k: int, width: int = WIDTH, height: int = HEIGHT) -> dict[str, Path]:
     """Frame files of variant k: a smooth flow field with a fast drone and an unknown patch, etc."""
     rng = np.random.default_rng(k)
-    y, x = np.mgrid[0:HEIGHT, 0:WIDTH].astype(np.float32)
+    y, x = np.mgrid[0:height, 0:width].astype(np.float32)
     drone = (np.abs(x - 300 - 80 * k) < 20) & (np.abs(y - 200) < 12)
     flow = np.dstack([6 * np.cos(x / 90 + k) + 0.02 * (y - 218), 3 * np.sin(y / 60 - k)])
     flow[drone] = (25.0, -8.0)
     invalid = (x < 30) & (y < 30)
-    rgb = np.clip(np.dstack([x / 4, y / 2, (x + y) / 6]) + rng.normal(0, 12, (HEIGHT, WIDTH, 3)), 0, 255)
+    rgb = np.clip(np.dstack([x / 4, y / 2, (x + y) / 6]) + rng.normal(0, 12, (height, width, 3)), 0, 255)
     depth = np.where(y < 120, np.inf, 3.0 + (y - 120) / 20).astype(np.float32)
     depth[drone] = 4.0 + k
     files = {kind: folder / f"{kind}_{k}{suffix}" for kind, suffix in
@@ -54,10 +54,19 @@ def _variant_files(folder: Path, k: int) -> dict[str, Path]:
     return files
 
 
-def make_dataset(root: Path, frames: int) -> Path:
-    variants = [_variant_files(root / "variants", k) for k in range(VARIANTS)]
-    folders = {"flow": "training/flow/seq", "image": "training/clean/seq", "depth": "training/depth/seq",
-               "mask": "training/instance_masks/seq"}
+def make_dataset(root: Path, frames: int, sequences: tuple[str, ...] = ("seq",), width: int = WIDTH,
+                 height: int = HEIGHT) -> Path:
+    """``frames`` frames in each of ``sequences`` (hard links to VARIANTS generated frames), labels and
+    render metadata."""
+    variants = [_variant_files(root / "variants", k, width, height) for k in range(VARIANTS)]
+    for seq in sequences:
+        _sequence(root, seq, frames, variants, width, height)
+    return root
+
+
+def _sequence(root: Path, seq: str, frames: int, variants: list[dict[str, Path]], width: int, height: int) -> None:
+    folders = {"flow": f"training/flow/{seq}", "image": f"training/clean/{seq}", "depth": f"training/depth/{seq}",
+               "mask": f"training/instance_masks/{seq}"}
     for kind, folder in folders.items():
         (root / folder).mkdir(parents=True)
     for f in range(1, frames + 1):
@@ -69,13 +78,12 @@ def make_dataset(root: Path, frames: int) -> Path:
                 "amodal_box": [300, 190, 40, 24], "truncation": 0.0, "occlusion": 0.1, "position": [0.1, 0.0, 4.0],
                 "distance": 4.0, "azimuth": 1.0, "elevation": 0.0, "velocity": [0.0, 0.0, 1.0],
                 "relative_speed": 1.0} for f in range(1, frames + 1) for i in (1, 2)]
-    (root / "training" / "objects").mkdir()
-    labels = {"sequence": "seq", "width": WIDTH, "height": HEIGHT, "fps": 24, "frame_count": frames,
+    (root / "training" / "objects").mkdir(exist_ok=True)
+    labels = {"sequence": seq, "width": width, "height": height, "fps": 24, "frame_count": frames,
               "objects": records}
-    (root / "training" / "objects" / "seq.json").write_text(json.dumps(labels))
-    (root / "renders" / "seq").mkdir(parents=True)
-    (root / "renders" / "seq" / "metadata.json").write_text(json.dumps({"scene": "synthetic"}))
-    return root
+    (root / "training" / "objects" / f"{seq}.json").write_text(json.dumps(labels))
+    (root / "renders" / seq).mkdir(parents=True)
+    (root / "renders" / seq / "metadata.json").write_text(json.dumps({"scene": "synthetic"}))
 
 
 def measure(frames: int, jobs: int) -> dict:

@@ -233,7 +233,7 @@ def _stats(args):
     from blendgen.stats import main_stats
 
     with confine(args.output or args.dataset / "stats"):
-        return main_stats(args.dataset, args.reference, args.output, args.pass_name, args.jobs)
+        return main_stats(args.dataset, args.reference, args.output, args.pass_name, args.jobs, args.natural_every)
 
 
 def _drone_import(args):

@@ -24,7 +24,7 @@ from blendgen.stats.report import write_report
 from blendgen.stats.summary import histograms
 
 W, H = 16, 12
-PNG = b"\x89PNG\r\n\x1a\n"
+PNG, JPEG = b"\x89PNG\r\n\x1a\n", b"\xff\xd8\xff"
 
 
 def _flo(path: Path, flow: np.ndarray) -> None:
@@ -293,8 +293,9 @@ def test_sintel_reference_is_read_and_overlaid(reports):
     page = (reports / "jobs1" / "report.html").read_text()
     images = re.findall(r'<img src="([^"]+)"', page)
     assert "MPI-Sintel" in page and "<script" not in page and len(images) >= 20
-    for src in images:  # a self-contained folder: every image a PNG beside the page
-        assert not src.startswith(("/", "data:", "http")) and (reports / "jobs1" / src).read_bytes()[:8] == PNG
+    for src in images:  # a self-contained folder: every image beside the page, a PNG or a JPEG photograph
+        magic = JPEG if src.endswith("_image.jpg") else PNG
+        assert not src.startswith(("/", "data:", "http")) and (reports / "jobs1" / src).read_bytes().startswith(magic)
     assert 'id="gallery-0-a"' in page and 'href="#gallery-0-a"' in page
     assert "None" not in page and "time_of_day" not in page and "sun_elevation" not in page
     assert "sun elevation 30°" in page

@@ -10,6 +10,8 @@ from blendgen.stats.layout import PASSES, StatsError, scan
 
 __all__ = ["StatsError", "add_arguments", "compute_stats", "main_stats"]
 
+NATURAL_EVERY = 4  # natural-image statistics of every 4th image of a sequence, its first included
+
 
 class Progress:
     """A plain-text progress bar on stderr, redrawn when the percentage changes (on a terminal) or
@@ -38,25 +40,29 @@ class Progress:
             self.stream.flush()
 
 
-def compute_stats(dataset: Path, references: list[Path], pass_name: str = "clean", jobs: int = 1) -> dict:
-    """The stats.json document of DATASET and its references (a progress bar on stderr meanwhile)."""
+def compute_stats(dataset: Path, references: list[Path], pass_name: str = "clean", jobs: int = 1,
+                  natural_every: int = NATURAL_EVERY) -> dict:
+    """The stats.json document of DATASET and its references (a progress bar on stderr meanwhile); the
+    natural-image statistics of every ``natural_every``-th image of each sequence."""
     from blendgen.stats import collect, summary
 
     if pass_name not in PASSES:
         raise StatsError(f"--pass {pass_name}: unknown image pass (expected one of {', '.join(PASSES)})")
     if jobs < 1:
         raise StatsError(f"--jobs {jobs}: expected a positive number of processes")
+    if natural_every < 1:
+        raise StatsError(f"--natural-every {natural_every}: expected a positive number of images")
     datasets = [scan(Path(root), pass_name) for root in [dataset, *references]]
     progress = Progress(sum(seq.file_count() for d in datasets for seq in d.sequences))
     try:
-        results = collect.collect(datasets, jobs, progress)
+        results = collect.collect(datasets, jobs, progress, natural_every)
     finally:
         progress.close()
-    return summary.build(datasets, results, pass_name)
+    return summary.build(datasets, results, pass_name, natural_every)
 
 
 def main_stats(dataset: Path, references: list[Path], out_dir: Path | None = None,
-               pass_name: str = "clean", jobs: int = 1) -> int:
+               pass_name: str = "clean", jobs: int = 1, natural_every: int = NATURAL_EVERY) -> int:
     """Write DATASET's statistics report (compared with each reference) to ``out_dir``
     (default DATASET/stats) and print a summary table; returns 0. Bad input raises StatsError."""
     from blendgen.atomic import file_in_the_way
@@ -66,7 +72,7 @@ def main_stats(dataset: Path, references: list[Path], out_dir: Path | None = Non
     blocked = file_in_the_way(out_dir)
     if blocked is not None:  # before the work, not after it
         raise StatsError(f"{out_dir}: expected a folder for the report, but {blocked} is a file")
-    doc = compute_stats(dataset, references, pass_name, jobs)
+    doc = compute_stats(dataset, references, pass_name, jobs, natural_every)
     report.write_report(doc, out_dir)
     print(report.terminal_summary(doc))
     for entry in doc["datasets"]:
@@ -79,11 +85,15 @@ def main_stats(dataset: Path, references: list[Path], out_dir: Path | None = Non
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("dataset", type=Path, help="blendgen dataset root (sequences under training/)")
+    parser.add_argument("dataset", type=Path, help="blendgen dataset root (sequences under training/), or any "
+                        "layout --reference takes")
     parser.add_argument("--reference", type=Path, action="append", default=[], metavar="PATH",
-                        help="reference dataset: a blendgen dataset or an MPI Sintel root (repeatable)")
+                        help="reference dataset: a blendgen dataset, an MPI Sintel root, a YOLO set (folder with "
+                             "images/ and labels/, or its data.yaml) or a folder of PNG/JPEG images (repeatable)")
     parser.add_argument("-o", "--output", type=Path, default=None, metavar="REPORT_DIR",
                         help="report folder (default DATASET/stats)")
     parser.add_argument("--pass", dest="pass_name", choices=PASSES, default="clean",
                         help="image pass for the image statistics (default clean)")
     parser.add_argument("--jobs", type=int, default=1, metavar="N", help="processes, one sequence each (default 1)")
+    parser.add_argument("--natural-every", type=int, default=NATURAL_EVERY, metavar="N",
+                        help=f"natural-image statistics of every N-th image of each sequence (default {NATURAL_EVERY})")

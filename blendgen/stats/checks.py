@@ -7,6 +7,7 @@ from __future__ import annotations
 from blendgen.stats import text
 from blendgen.stats.collect import DRONE
 from blendgen.stats.histograms import COCO_LIMITS, HISTOGRAMS
+from blendgen.stats.layout import IMAGES, YOLO
 
 SMALL_SHARE = 0.9  # warn when at least this share of annotations is COCO "small"
 LITTLE_MOTION = 1.0  # px/frame: the 99th-percentile flow speed below which a dataset barely moves
@@ -34,7 +35,7 @@ def _beyond(entry: dict, skip: tuple[str, ...] = ()) -> list[str]:
 
 def _variety(entry: dict, warn) -> None:
     sequences = entry["sequences"]
-    if len(sequences) == 1:
+    if len(sequences) == 1 and entry["layout"] not in (YOLO, IMAGES):  # folders of images: no sequences as such
         warn("one_sequence", "The dataset has a single sequence: one scene, one lighting and one camera path.")
     for key in ("scene", "lighting"):
         values = {s[key] for s in sequences}

@@ -9,15 +9,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from blendgen.conventions import srgb_to_linear
 from blendgen.formats.flow_viz import FlowScale
+from blendgen.stats import NATURAL_EVERY
 from blendgen.stats.histograms import (
     COCO_CLASSES, DIRECTION_MIN_SPEED, FAST_FLOW, FITTED, HISTOGRAMS, coco_class,
 )
 from blendgen.stats.layout import Dataset, Sequence, StatsError
+from blendgen.stats.natural import Box, NaturalStatistics, gradient_magnitude, lstar
 from blendgen.stats.readers import (
-    read_depth, read_drone_mask, read_flow, read_image, read_objects, read_render_info,
+    Objects, read_depth, read_drone_mask, read_flow, read_image, read_objects, read_render_info, read_yolo_boxes,
 )
+
 
 
 @dataclass
@@ -33,6 +35,7 @@ class Accumulator:
     counts: dict[str, int] = field(default_factory=dict)
     values: dict[str, list[float]] = field(default_factory=dict)
     flow_scale: FlowScale = field(default_factory=FlowScale)
+    natural: NaturalStatistics = field(default_factory=NaturalStatistics)
 
     def add(self, key: str, values, total: bool = False) -> None:
         """Histogram ``values`` under ``key``; with ``total`` also add their (finite) sum."""
@@ -57,6 +60,7 @@ class Accumulator:
         for key, values in other.values.items():
             self.values.setdefault(key, []).extend(values)
         self.flow_scale.merge(other.flow_scale)
+        self.natural.merge(other.natural)
 
 
 def add_flow(acc: Accumulator, flow: np.ndarray, drone: np.ndarray | None) -> None:
@@ -81,32 +85,11 @@ def add_flow(acc: Accumulator, flow: np.ndarray, drone: np.ndarray | None) -> No
         acc.add("flow_speed_background", speed[~drone], total=True)
 
 
-def _luminance_luts() -> np.ndarray:
-    """(3, 256): each 8-bit sRGB channel value -> its linear value times its Rec. 709 weight in Y."""
-    return np.outer([0.2126, 0.7152, 0.0722], srgb_to_linear(np.arange(256) / 255.0))
-
-
-Y_FROM_SRGB = _luminance_luts()
-
-
-def lstar(rgb: np.ndarray) -> np.ndarray:
-    """CIE L* (0..100) of 8-bit sRGB pixels (..., 3): sRGB -> linear -> relative luminance Y -> L*."""
-    y = Y_FROM_SRGB[0][rgb[..., 0]]
-    y += Y_FROM_SRGB[1][rgb[..., 1]]
-    y += Y_FROM_SRGB[2][rgb[..., 2]]
-    f = np.cbrt(y)
-    dark = y <= (6.0 / 29.0) ** 3
-    f[dark] = y[dark] * (841.0 / 108.0) + 4.0 / 29.0  # the linear part: y / (3 (6/29)^2) + 4/29
-    f *= 116.0
-    f -= 16.0
-    return f
-
-
 def add_image(acc: Accumulator, rgb: np.ndarray, drone: np.ndarray | None) -> None:
     """One 8-bit RGB frame (H,W,3)."""
     lum = lstar(rgb)
     acc.add("luminance", lum, total=True)
-    acc.add("image_gradient", np.hypot(np.diff(lum, axis=1)[:-1, :], np.diff(lum, axis=0)[:, :-1]))
+    acc.add("image_gradient", gradient_magnitude(lum))
     if drone is not None:
         acc.add("luminance_drone", lum[drone], total=True)
 
@@ -191,7 +174,7 @@ def drone_summary(drone_id: int, name, render: dict, records: list[dict], frame_
             "coco": dict(zip(COCO_CLASSES, coco))}
 
 
-def _objects(seq: Sequence, acc: Accumulator, info: dict, drones_rendered: dict) -> None:
+def _objects(seq: Sequence, acc: Accumulator, info: dict, drones_rendered: dict) -> Objects:
     objects = read_objects(seq.objects)
     names, classes, by_object, empty = {}, {}, {}, []
     for frame in range(1, objects.frame_count + 1):
@@ -209,19 +192,35 @@ def _objects(seq: Sequence, acc: Accumulator, info: dict, drones_rendered: dict)
     info["frames_without_drones"] = empty
     info["frames"] = max(info["frames"], objects.frame_count)
     info["resolutions"].add((objects.width, objects.height))
+    return objects
 
 
-def collect_sequence(seq: Sequence, on_file: Callable[[int], None] | None = None) -> SequenceResult:
-    """Accumulate one sequence, frame by frame; ``on_file(n)`` reports files read."""
+def _boxes(seq: Sequence, objects: Objects | None, frame: int, shape: tuple[int, int]) -> list[Box]:
+    """A frame's object boxes: visible records of blendgen labels, or a YOLO set's label file."""
+    if objects is not None:
+        return [Box(*r["box"], object_class(r)) for r in objects.by_frame.get(frame, [])
+                if r["visible_pixels"] > 0 and r["box"]]
+    labels = dict(seq.yolo_labels)
+    if frame in labels:
+        return read_yolo_boxes(labels[frame], shape[1], shape[0], seq.class_names)
+    return []
+
+
+def collect_sequence(seq: Sequence, on_file: Callable[[int], None] | None = None,
+                     natural_every: int = NATURAL_EVERY) -> SequenceResult:
+    """Accumulate one sequence, frame by frame; ``on_file(n)`` reports files read; the natural-image
+    statistics of every ``natural_every``-th image."""
     report = on_file or (lambda n: None)
     acc = Accumulator()
     render = read_render_info(seq.metadata)
     info = {"frames": max(len(seq.flow), len(seq.images), len(seq.depth)), "resolutions": set(),
             "scene": render.scene, "lighting": render.lighting, "lighting_settings": render.lighting_settings,
             "drones": [], "frames_without_drones": None}
+    objects = None
     if seq.objects is not None:
-        _objects(seq, acc, info, render.drones)
+        objects = _objects(seq, acc, info, render.drones)
         report(1)
+    sampled = {frame for i, (frame, _) in enumerate(seq.images) if i % natural_every == 0}
     others = [d["id"] for d in info["drones"] if d["class"] != DRONE]  # birds: not drone pixels
     files = {"flow": dict(seq.flow), "image": dict(seq.images), "depth": dict(seq.depth)}
     steps = (("flow", read_flow, add_flow), ("image", read_image, add_image), ("depth", read_depth, add_depth))
@@ -239,26 +238,30 @@ def collect_sequence(seq: Sequence, on_file: Callable[[int], None] | None = None
                 raise StatsError(f"{files[kind][frame]}: {data.shape[1]}x{data.shape[0]} px, expected "
                                  f"{shape[1]}x{shape[0]} like the frame's other files")
             add(acc, data, drone)
+            if kind == "image" and frame in sampled:
+                acc.natural.add(data, _boxes(seq, objects, frame, shape))
             report(1)
     info["resolutions"] = sorted(info["resolutions"])
     return SequenceResult(seq.name, acc, info)
 
 
-def _collect_task(task: tuple[int, Sequence]) -> tuple[int, SequenceResult]:
-    index, seq = task
-    return index, collect_sequence(seq)
+def _collect_task(task: tuple[int, Sequence, int]) -> tuple[int, SequenceResult]:
+    index, seq, natural_every = task
+    return index, collect_sequence(seq, natural_every=natural_every)
 
 
-def collect(datasets: list[Dataset], jobs: int, progress: Callable[[int], None]) -> list[list[SequenceResult]]:
+def collect(datasets: list[Dataset], jobs: int, progress: Callable[[int], None],
+            natural_every: int = NATURAL_EVERY) -> list[list[SequenceResult]]:
     """Every sequence of every dataset, over ``jobs`` processes; results in sequence order."""
     tasks = [seq for dataset in datasets for seq in dataset.sequences]
     results: list[SequenceResult | None] = [None] * len(tasks)
     if jobs <= 1 or len(tasks) <= 1:
         for i, seq in enumerate(tasks):
-            results[i] = collect_sequence(seq, progress)
+            results[i] = collect_sequence(seq, progress, natural_every)
     else:
         with multiprocessing.get_context("spawn").Pool(min(jobs, len(tasks))) as pool:
-            for i, result in pool.imap_unordered(_collect_task, enumerate(tasks)):
+            work = [(i, seq, natural_every) for i, seq in enumerate(tasks)]
+            for i, result in pool.imap_unordered(_collect_task, work):
                 results[i] = result
                 progress(tasks[i].file_count())
     grouped, start = [], 0

@@ -1,7 +1,8 @@
 """The report's data gallery: the first, middle and last frame of each sequence of the dataset as its
 image, its forward flow in colour (one scale per sequence, the one of training/flow_viz), its depth (one
 colour range per sequence) and its instance masks with the labels' boxes, drawn from the dataset's own
-files into PNGs beside report.html."""
+files into images beside report.html: JPEG for the photographs, fast-compressed PNG for the flat-coloured
+rest (the masks' colours exact)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import cv2
 import numpy as np
 from matplotlib import colormaps
 
-from blendgen.atomic import remove
+from blendgen.atomic import atomic_write, remove
 from blendgen.formats.flow_viz import flow_to_color, wheel_legend
 from blendgen.formats.masks import write_png_rgb
 from blendgen.stats.layout import Sequence, scan
@@ -53,8 +54,22 @@ def picked(count: int, limit: int) -> list[int]:
     return sorted({round(i * (count - 1) / (limit - 1)) for i in range(limit)})
 
 
+PNG_COMPRESSION = 1  # zlib level of the flat-coloured tiles (flow, depth, masks): ~10x faster than 9, ~1.3x larger
+JPEG_QUALITY = 90  # the image tiles: photographs, which PNG encodes slowly and large
+SUFFIX = {"image": ".jpg", "flow": ".png", "depth": ".png", "masks": ".png"}
+
+
 def _png(path: Path, rgb: np.ndarray, written: set[Path]) -> None:
-    write_png_rgb(path, rgb, compression=9)  # the report's few images: small over fast
+    write_png_rgb(path, rgb, compression=PNG_COMPRESSION)
+    written.add(path)
+
+
+def _jpeg(path: Path, rgb: np.ndarray, written: set[Path]) -> None:
+    ok, encoded = cv2.imencode(".jpg", np.ascontiguousarray(rgb[..., ::-1]), [cv2.IMWRITE_JPEG_QUALITY, JPEG_QUALITY])
+    if not ok:
+        raise ValueError(f"OpenCV could not encode {path} ({rgb.dtype} {rgb.shape})")
+    with atomic_write(path) as tmp:
+        tmp.write_bytes(encoded.tobytes())
     written.add(path)
 
 
@@ -126,8 +141,9 @@ def _frame(seq: Sequence, frame: int, gallery: GallerySequence, labels, colors, 
         if picture is None:
             item.notes.setdefault(kind, f"no {kind}")
             continue
-        path = folder / f"frame_{frame:04d}_{kind}.png"
-        _png(path, picture if kind == "masks" else _resize(picture, gallery.zoom), written)
+        path = folder / f"frame_{frame:04d}_{kind}{SUFFIX[kind]}"
+        (_jpeg if kind == "image" else _png)(path, picture if kind == "masks" else _resize(picture, gallery.zoom),
+                                             written)
         item.tiles[kind] = path.relative_to(out_dir).as_posix()
     return item
 
@@ -163,7 +179,7 @@ def write_gallery(doc: dict, out_dir: Path) -> tuple[list[GallerySequence], int]
     _png(out_dir / FOLDER / "flow_wheel.png", wheel_legend(), written)
     _png(out_dir / FOLDER / "depth_colors.png", depth_legend(), written)
     sequences = [g for g in (_sequence(s, summaries[s.name], out_dir, written) for s in shown) if g is not None]
-    for old in sorted((out_dir / FOLDER).rglob("*.png")):
+    for old in sorted(p for p in (out_dir / FOLDER).rglob("*") if p.suffix in (".png", ".jpg")):
         if old not in written:
             remove(old)
     return sequences, len(dataset.sequences)

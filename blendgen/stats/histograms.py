@@ -102,6 +102,28 @@ VISIBLE_PER_FRAME = Bins(-0.5, 20.5, 21, "drones", integer=True)
 COCO_CLASSES = ("small", "medium", "large")
 COCO_LIMITS = (32**2, 96**2)
 
+# Natural-image statistics (blendgen/stats/natural.py), on sampled frames:
+# sRGB-encoded 8-bit value of each colour channel: 64 bins of 4 levels, 0-256.
+COLOR_CHANNEL = Bins(0.0, 256.0, 64, "8-bit value")
+# HSV saturation (max - min) / max of the encoded values: 50 bins of 0.02.
+SATURATION = Bins(0.0, 1.0, 50, "saturation")
+# Per-frame noise sigma (Immerkaer) of the luma, in 8-bit levels: 80 bins of 0.25, 0-20.
+NOISE_SIGMA = Bins(0.0, 20.0, 80, "8-bit levels")
+# 10-90 % rise width of strong edges, px: 80 bins of 0.25, 0-20.
+EDGE_WIDTH = Bins(0.0, 20.0, 80, "px")
+# Per-frame log-log slope of the radially averaged power spectrum: 60 bins of 0.1, -5 to 1.
+SPECTRUM_SLOPE = Bins(-5.0, 1.0, 60, "slope")
+# Radial frequency of the power spectrum, cycles/px: 4 log bins per octave from 1/256 to 1/2 (Nyquist).
+SPECTRUM_FREQUENCY = Bins(1.0 / 256.0, 0.5, 28, "cycles/px", log=True)
+# The frequencies the spectrum slope is fitted over (bin centres within), cycles/px: above the few lowest
+# frequencies that the window and the crop size distort, below those that demosaicing, JPEG and
+# resampling filters shape.
+SPECTRUM_BAND = (1.0 / 32.0, 1.0 / 4.0)
+# Object contrast against a ring around its box: Weber contrast (Y_box - Y_ring) / Y_ring of the mean
+# linear luminance, 80 bins of 0.05 from -1 to 3; and the L* difference, 100 bins of 2 from -100 to 100.
+WEBER_CONTRAST = Bins(-1.0, 3.0, 80, "Weber contrast")
+LSTAR_DIFFERENCE = Bins(-100.0, 100.0, 100, "L*")
+
 # Every histogram the report computes, by key.
 HISTOGRAMS: dict[str, Bins] = {
     "flow_u": FLOW_COMPONENT,
@@ -133,6 +155,16 @@ HISTOGRAMS: dict[str, Bins] = {
 # to the data (fitted_bins); their HISTOGRAMS bins stay the ones to compare datasets on.
 FITTED = frozenset({"drone_distance", "drone_box_area", "drone_box_share", "drone_occlusion", "drone_truncation",
                     "drone_relative_speed", "drones_visible_per_frame", "drone_visible_share"})
+
+
+def _round(values: np.ndarray) -> list[float]:
+    return [float(f"{v:.10g}") for v in values]
+
+
+def as_dict(bins: Bins, counts: np.ndarray) -> dict:
+    """A histogram as stats.json stores it: unit, scale, edges, in-range counts, below and above."""
+    return {"unit": bins.unit, "scale": "log10" if bins.log else "linear", "edges": _round(bins.edges()),
+            "counts": [int(c) for c in counts[1:-1]], "below": int(counts[0]), "above": int(counts[-1])}
 
 
 def fitted_bins(values, like: Bins) -> Bins:

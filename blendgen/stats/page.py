@@ -1,5 +1,5 @@
 """report.html: one page in sections (contents, warnings, summary, gallery, sequences, drones, plots,
-comparisons, datasets), laid out for a 1280-px-wide window and up; no scripts, images beside it."""
+natural-image statistics, comparisons, datasets), laid out for a 1280-px-wide window and up; no scripts, images beside it."""
 
 from __future__ import annotations
 
@@ -12,7 +12,8 @@ from blendgen.stats.gallery import FOLDER, GallerySequence, MAX_SEQUENCES
 from blendgen.stats.histograms import DEPTH_RANGE
 from blendgen.stats.plots import SECTIONS, Rendered
 from blendgen.stats.tables import (
-    CLASS_HEADER, DRONE_HEADER, SEQUENCE_HEADER, class_rows, comparison_rows, drone_row, sequence_row, summary_rows,
+    CLASS_HEADER, CONTRAST_HEADER, DRONE_HEADER, NATURAL_DISTANCE_HEADER, NATURAL_HEADER, SEQUENCE_HEADER, class_rows,
+    comparison_rows, contrast_rows, drone_row, natural_distance_rows, natural_rows, sequence_row, summary_rows,
 )
 
 TILE_NAMES = {"image": "Image", "flow": "Flow to the next frame", "depth": "Depth", "masks": "Instance masks and boxes"}
@@ -51,7 +52,6 @@ justify-content:center;text-align:center;padding:8px}
 .swatch{display:inline-block;width:12px;height:12px;border-radius:2px;border:1px solid rgba(0,0,0,.35);
 vertical-align:-2px;margin-right:4px}
 .plots{display:grid;grid-template-columns:repeat(2,minmax(0,1fr));gap:20px 24px}
-.plots figure.wide{grid-column:1/-1}
 figure{margin:0}figure img{display:block;max-width:100%;height:auto}figcaption{font-size:12px;margin-top:2px}
 dl.conventions{display:grid;grid-template-columns:160px minmax(0,1fr);gap:4px 16px;font-size:13px}
 dl.conventions dt{font-weight:600}dl.conventions dd{margin:0;overflow-wrap:anywhere}
@@ -174,15 +174,46 @@ def _gallery(sequences: list[GallerySequence], total: int) -> tuple[str, list[tu
     return intro + (body or "<p>No frames to show.</p>"), anchors
 
 
-def _plots(rendered: list[Rendered]) -> list[tuple[str, str, str]]:
+def _natural(doc: dict) -> str:
+    """The natural-image section's text and tables (its plots follow)."""
+    every = doc["natural_every"]
+    intro = ("<p>Natural-image statistics of every "
+             + (f"{every}th image of each sequence (its first included)" if every > 1 else "image")
+             + ", for setting rendered frames beside real footage: the power spectrum and its slope, colour, "
+             "saturation, noise level (Immerkaer's estimator), sharpness (10–90 % rise width of strong edges) and "
+             "the contrast of labelled objects against a ring around their boxes (docs/statistics.md). Distances to "
+             "each reference are in its comparison section.</p>")
+    contrast = contrast_rows(doc["datasets"])
+    return (intro + table(NATURAL_HEADER, natural_rows(doc["datasets"]), "natural")
+            + (f"<h3>Object contrast</h3>{table(CONTRAST_HEADER, contrast, 'contrast')}" if contrast else ""))
+
+
+def _plots(doc: dict, rendered: list[Rendered]) -> list[tuple[str, str, str]]:
     sections = []
     for key, title in SECTIONS.items():
-        figures = [f'<figure id="plot-{p.name}"{" class=wide" if p.name == "luminance_per_sequence" else ""}>'
+        figures = [f'<figure id="plot-{p.name}">'
                    f'<img src="{p.name}.png" alt="{_e(p.title)}"><figcaption><strong>{_e(p.title)}.</strong> '
                    f"{_e(p.caption)}</figcaption></figure>" for p in rendered if p.section == key]
-        if figures:
-            sections.append((f"plots-{key}", f"Plots: {title.lower()}", f'<div class="plots">{"".join(figures)}</div>'))
+        if not figures:
+            continue
+        plots = f'<div class="plots">{"".join(figures)}</div>'
+        if key == "natural":
+            sections.append(("natural", title, _natural(doc) + plots))
+        else:
+            sections.append((f"plots-{key}", f"Plots: {title.lower()}", plots))
     return sections
+
+
+def _comparison(comparison: dict) -> str:
+    natural = natural_distance_rows(comparison)
+    return ("<p>Jensen–Shannon divergence (base 2: 0 = identical, 1 = disjoint) and earth mover's distance "
+            "(1-D Wasserstein on bin centres) per statistic, on the same fixed bins.</p>"
+            + table(["Statistic", "JSD", "EMD", "EMD unit"], comparison_rows(comparison))
+            + "".join(f'<p class="muted">{_e(n)}</p>' for n in comparison["notes"])
+            + ("<h3>Natural-image statistics</h3><p>JSD and EMD of each histogram; the difference of the medians "
+               "(noise, edge width, contrast), of the slopes of the mean spectra, and the RMS difference of the "
+               "mean log10 power spectra over the fitted band.</p>"
+               + table(NATURAL_DISTANCE_HEADER, natural_distance_rows(comparison)) if natural else ""))
 
 
 def _datasets(doc: dict) -> str:
@@ -211,14 +242,11 @@ def render(doc: dict, rendered: list[Rendered], sequences: list[GallerySequence]
         page.section("drones", "Drones", "<p>One row per drone (and bird) and sequence, over the frames in "
                      "which it is visible (at least one mask pixel).</p>" + table(DRONE_HEADER, drones, "drones",
                                                                                 swatch=3))
-    for anchor, title, body in _plots(rendered):
+    for anchor, title, body in _plots(doc, rendered):
         page.section(anchor, title, body)
     for i, comparison in enumerate(doc["comparisons"], start=1):
         page.section(_slug("comparison", str(i), comparison["reference"]), f"Compared with {comparison['reference']}",
-                     "<p>Jensen–Shannon divergence (base 2: 0 = identical, 1 = disjoint) and earth mover's distance "
-                     "(1-D Wasserstein on bin centres) per statistic, on the same fixed bins.</p>"
-                     + table(["Statistic", "JSD", "EMD", "EMD unit"], comparison_rows(comparison))
-                     + "".join(f'<p class="muted">{_e(n)}</p>' for n in comparison["notes"]))
+                     _comparison(comparison))
     page.section("datasets", "Datasets and conventions", _datasets(doc))
     header = (f"<h1>Dataset statistics: {_e(main['name'])}</h1>"
               f'<p class="muted">blendgen {_e(doc["blendgen_version"])} · image pass {_e(doc["pass"])} · '

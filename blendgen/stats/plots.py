@@ -18,7 +18,8 @@ from blendgen.stats import text
 from blendgen.stats.histograms import COCO_CLASSES, COCO_LIMITS, HISTOGRAMS, LUMINANCE_RANGE
 from blendgen.stats.summary import COCO_KEY, range_keys
 
-SECTIONS = {"flow": "Optical flow", "image": "Images", "depth": "Depth", "drones": "Drones"}
+SECTIONS = {"flow": "Optical flow", "image": "Images", "depth": "Depth", "drones": "Drones",
+            "natural": "Natural-image statistics"}
 DPI = 150  # the page shows the plots at 2/3 of their pixel size: sharp on high-density screens
 STYLE = {"font.size": 9, "axes.titlesize": 10, "axes.spines.top": False, "axes.spines.right": False,
          "axes.grid": True, "grid.alpha": 0.3, "legend.fontsize": 8, "legend.frameon": False}
@@ -189,32 +190,44 @@ def _histogram(doc: dict, plot: Plot) -> Rendered | None:
     return Rendered(plot.name, plot.section, plot.title, plot.about + bins + _outside(doc, plot.keys), _png(fig))
 
 
-def _luminance_bars(doc: dict) -> Rendered | None:
-    panels = [(prefix, label) for prefix, label in (("luminance", "all pixels"), ("luminance_drone", "drone pixels"))
-              if any(s[f"{prefix}_mean"] is not None for e in doc["datasets"] for s in e["sequences"])]
-    if not panels:
-        return None
-    count = sum(len(e["sequences"]) for e in doc["datasets"])
-    fig = Figure(figsize=(min(max(5.8, 0.3 * count + 2), 12), 2.8 * len(panels)), dpi=DPI, layout="constrained")
-    FigureCanvasAgg(fig)
-    for ax, (prefix, label) in zip(fig.subplots(len(panels), 1, squeeze=False)[:, 0], panels):
+LABELLED_BARS = 40  # bar plots name at most this many bars (every k-th beyond)
+
+
+def _luminance_bars(doc: dict) -> list[Rendered]:
+    """Mean L* per sequence, sorted, one plot for all pixels and one for drone pixels, each the size and
+    font of every other plot (sequence names, rotated, below it)."""
+    rendered = []
+    for prefix, label, name in (("luminance", "all pixels", "luminance_per_sequence"),
+                                ("luminance_drone", "drone pixels", "luminance_drone_per_sequence")):
         low, high = range_keys(prefix)
         # (mean, low, high, sequence, dataset index), sorted by mean
         bars = sorted((s[f"{prefix}_mean"], s[low], s[high], s["name"], i)
                       for i, e in enumerate(doc["datasets"]) for s in e["sequences"]
                       if s[f"{prefix}_mean"] is not None)
+        if not bars:
+            continue
+        rotated = len(bars) > 6
+        fig = _figure()
+        if rotated:  # room for the names below the axes, which keep their size
+            longest = min(max(len(b[3]) for b in bars), 24)
+            extra = 0.07 * longest  # inches at the plots' tick font size
+            fig.set_size_inches(5.8, 3.2 + extra)
+            fig.subplots_adjust(bottom=(0.16 * 3.2 + extra) / (3.2 + extra), top=1 - 0.1 * 3.2 / (3.2 + extra))
+        ax = fig.subplots()
         ax.bar(range(len(bars)), [b[0] for b in bars], color=[f"C{b[4]}" for b in bars])
         ax.vlines(range(len(bars)), [b[1] for b in bars], [b[2] for b in bars], color="black", linewidth=1)
-        ax.set_xticks(range(len(bars)), [b[3] for b in bars], rotation=60 if len(bars) > 6 else 0,
-                      ha="right" if len(bars) > 6 else "center", fontsize="small")
+        step = -(-len(bars) // LABELLED_BARS)
+        ticks = range(0, len(bars), step)
+        ax.set_xticks(ticks, [bars[k][3][:24] for k in ticks], rotation=90 if rotated else 0)
         ax.set_ylim(0, 100)
         ax.set_ylabel("L*")
-        ax.set_title(f"Mean L* per sequence, {label}", fontsize="medium")
+        ax.set_title(f"Mean L* per sequence, {label}")
         ax.legend(handles=[Patch(color=f"C{i}", label=e["name"]) for i, e in enumerate(doc["datasets"])],
                   loc="upper left")
-    return Rendered("luminance_per_sequence", "image", "Luminance per sequence",
-                    f"Mean L* per sequence, sorted; lines: {LUMINANCE_RANGE[0]:g}th–{LUMINANCE_RANGE[1]:g}th "
-                    "percentile.", _png(fig))
+        caption = (f"Mean L* of {label} per sequence, sorted; lines: {LUMINANCE_RANGE[0]:g}th–"
+                   f"{LUMINANCE_RANGE[1]:g}th percentile." + (f" Every {step}th sequence named." if step > 1 else ""))
+        rendered.append(Rendered(name, "image", f"Luminance per sequence, {label}", caption, _png(fig)))
+    return rendered
 
 
 def _coco_bars(doc: dict) -> Rendered | None:
@@ -240,13 +253,102 @@ def _coco_bars(doc: dict) -> Rendered | None:
                     _png(fig))
 
 
+# natural-image histograms (stats.json: datasets[].natural.histograms): PNG stem, title, key, about
+NATURAL_PLOTS = (
+    ("natural_color_red", "Red channel", "color_red", "sRGB-encoded 8-bit value of the red channel."),
+    ("natural_color_green", "Green channel", "color_green", "sRGB-encoded 8-bit value of the green channel."),
+    ("natural_color_blue", "Blue channel", "color_blue", "sRGB-encoded 8-bit value of the blue channel."),
+    ("natural_saturation", "Saturation", "saturation", "HSV saturation (max − min) / max of the encoded values."),
+    ("natural_noise_sigma", "Noise level", "noise_sigma",
+     "Immerkaer's noise sigma of each measured frame's luma (texture adds to it)."),
+    ("natural_edge_width", "Edge width", "edge_width",
+     "10–90 % rise width of the strongest near-vertical and near-horizontal edges of each measured frame."),
+    ("natural_spectrum_slope", "Power-spectrum slope per frame", "spectrum_slope",
+     "Log-log slope of each measured frame's radially averaged power spectrum over the fitted band."),
+)
+CONTRAST_PLOTS = (
+    ("weber_peak", "Object contrast against its ring (peak)",
+     "Weber contrast of the box's 5th or 95th luminance percentile (whichever lies farther) against the mean of a "
+     "ring around the box: -1 = black on any background, 0 = none."),
+    ("weber", "Object contrast against its ring (mean)",
+     "Weber contrast (Y_box − Y_ring) / Y_ring of the mean linear luminance of the box and of a ring around it; "
+     "loose boxes dilute it."),
+    ("lstar_difference", "Object L* against its ring", "Mean L* of the box minus mean L* of the ring around it."),
+)
+CLASS_STYLES = ("-", "--", ":", "-.")
+
+
+def _stairs(name: str, title: str, about: str, curves: list[tuple[int, str, dict, str]]) -> Rendered | None:
+    """A histogram plot of ``curves`` (dataset index, label, stats.json histogram, line style) as frequencies."""
+    curves = [c for c in curves if sum(c[2]["counts"])]
+    if not curves:
+        return None
+    fig = _figure()
+    ax = fig.subplots()
+    for i, label, hist, style in curves:
+        counts = np.asarray(hist["counts"], dtype=float)
+        ax.stairs(counts / counts.sum(), hist["edges"], color=f"C{i}", linestyle=style, label=label, linewidth=1.3)
+    ax.set_xlim(*_data_limits([(hist,) for _, _, hist, _ in curves], False))
+    ax.set_xlabel(curves[0][2]["unit"])
+    ax.set_ylabel("frequency (share of values)")
+    ax.set_title(title)
+    ax.legend()
+    return Rendered(name, "natural", title, about, _png(fig))
+
+
+def _spectrum(doc: dict) -> Rendered | None:
+    entries = [(i, e["natural"]) for i, e in enumerate(doc["datasets"]) if e["natural"]]
+    if not entries:
+        return None
+    fig = _figure()
+    ax = fig.subplots()
+    band = entries[0][1]["spectrum"]["band"]
+    ax.axvspan(*band, color="0.9", zorder=0)
+    for i, natural in entries:
+        power = np.array([np.nan if v is None else v for v in natural["spectrum"]["log10_power"]])
+        known = np.isfinite(power)
+        slope = natural["spectrum_slope"]
+        label = doc["datasets"][i]["name"] + (f" (slope {text.number(slope, 3)})" if slope is not None else "")
+        ax.plot(np.asarray(natural["spectrum"]["frequency"])[known], 10 ** power[known], color=f"C{i}",
+                marker=".", linewidth=1.3, label=label)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    _log_ticks(ax, *ax.get_xlim())
+    ax.set_xlabel("spatial frequency (cycles/px)")
+    ax.set_ylabel("power (8-bit levels²)")
+    ax.set_title("Radially averaged power spectrum")
+    ax.legend()
+    return Rendered("natural_spectrum", "natural", "Radially averaged power spectrum",
+                    "Of the luma (Rec. 709 weights on the encoded values) in the centred square crop of at most 256 px, "
+                    "mean removed, Hann-windowed; geometric mean over the measured frames. Shaded: the band "
+                    f"{text.number(band[0], 3)}–{text.number(band[1], 3)} cycles/px the slope is fitted over.",
+                    _png(fig))
+
+
+def _natural(doc: dict) -> list[Rendered | None]:
+    """The natural-image plots: the spectrum, the histograms, the contrast per class (line style)."""
+    entries = [(i, e) for i, e in enumerate(doc["datasets"]) if e["natural"]]
+    plots = [_spectrum(doc)]
+    for name, title, key, about in NATURAL_PLOTS:
+        plots.append(_stairs(name, title, about, [(i, e["name"], e["natural"]["histograms"][key], "-")
+                                                   for i, e in entries]))
+    classes = sorted({c for _, e in entries for c in e["natural"]["contrast"]})
+    for key, title, about in CONTRAST_PLOTS:
+        curves = [(i, f"{e['name']}: {c}", e["natural"]["contrast"][c]["histograms"][key],
+                   CLASS_STYLES[classes.index(c) % len(CLASS_STYLES)])
+                  for i, e in entries for c in e["natural"]["contrast"]]
+        plots.append(_stairs(f"natural_contrast_{key}", title, about + " Line style: object class.", curves))
+    return plots
+
+
 def render(doc: dict) -> list[Rendered]:
     """Every plot with data in at least one dataset, in page order."""
     import matplotlib
 
-    after = {"luminance": _luminance_bars, "drone_box_area": _coco_bars}  # bar charts, drawn after these
+    after = {"luminance": _luminance_bars, "drone_box_area": lambda d: [_coco_bars(d)]}  # bar charts after these
     plots = []
     with matplotlib.rc_context(STYLE):
         for plot in PLOTS:
-            plots += [_histogram(doc, plot), after[plot.name](doc) if plot.name in after else None]
+            plots += [_histogram(doc, plot), *(after[plot.name](doc) if plot.name in after else [])]
+        plots += _natural(doc)
     return [p for p in plots if p is not None]

@@ -12,6 +12,7 @@ import numpy as np
 from blendgen.conventions import frame_name
 from blendgen.formats import dpt, flo, masks
 from blendgen.stats.layout import StatsError
+from blendgen.stats.natural import Box
 
 OBJECT_KEYS = ("frame", "id", "visible_pixels", "box", "distance", "occlusion", "truncation", "relative_speed")
 LIGHTING_WORDS = ("sun", "sky", "light", "time")
@@ -31,8 +32,33 @@ def read_flow(path: Path) -> np.ndarray:
 
 
 def read_image(path: Path) -> np.ndarray:
-    """(H,W,3) uint8 RGB."""
-    return _read(masks.read_png_rgb, path, "an 8-bit RGB PNG")
+    """(H,W,3) uint8 RGB of a PNG or JPEG (grey images as three equal channels)."""
+    return _read(masks.read_png_rgb, path, "an 8-bit PNG or JPEG image")
+
+
+def read_yolo_boxes(path: Path, width: int, height: int, names: tuple[str, ...]) -> list[Box]:
+    """A YOLO label file's boxes ("class cx cy w h" per line, normalised to the image) in pixels, each named
+    by its class (the index itself where ``names`` has none)."""
+    boxes = []
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as exc:
+        raise StatsError(f"{path}: unreadable YOLO labels ({exc})") from None
+    for number, line in enumerate(lines, start=1):
+        fields = line.split()
+        if not fields:
+            continue
+        try:
+            if len(fields) != 5:
+                raise ValueError(f"{len(fields)} fields")
+            index = int(fields[0])
+            cx, cy, w, h = (float(v) for v in fields[1:])
+        except ValueError as exc:
+            raise StatsError(f"{path}:{number}: malformed YOLO label ({exc}; expected 'class cx cy w h', "
+                             "normalised)") from None
+        name = names[index] if 0 <= index < len(names) else str(index)
+        boxes.append(Box((cx - w / 2) * width, (cy - h / 2) * height, w * width, h * height, name))
+    return boxes
 
 
 def read_depth(path: Path) -> np.ndarray:

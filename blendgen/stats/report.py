@@ -8,7 +8,7 @@ from pathlib import Path
 
 from blendgen.atomic import atomic_write
 from blendgen.stats import gallery, page, plots
-from blendgen.stats.tables import SUMMARY_ROWS, cell, comparison_rows
+from blendgen.stats.tables import SUMMARY_ROWS, cell, comparison_rows, natural_distance_rows
 
 TERMINAL_ROWS = ("Sequences", "Frames", "Resolutions (px)", "Drones (summed over sequences)",
                  "Visible drone annotations", "Mean flow speed (px/frame)", "Pixels faster than 10 px/frame",
@@ -46,4 +46,8 @@ def terminal_summary(doc: dict) -> str:
                   f"{'statistic':48}{'JSD':>10}{'EMD':>12}"]
         lines += [f"{key:48}{jsd:>10}{emd:>12} {unit}" for key, jsd, emd, unit in comparison_rows(comparison)]
         lines += comparison["notes"]
+        if comparison["natural"]:
+            lines += ["", f"{'natural-image statistic':48}{'JSD':>10}{'EMD':>12}{'difference':>12}"]
+            lines += [f"{key:48}{jsd:>10}{emd:>12}{diff:>12} {unit}"
+                      for key, jsd, emd, diff, unit in natural_distance_rows(comparison)]
     return "\n".join(lines)

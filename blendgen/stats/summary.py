@@ -7,11 +7,12 @@ import numpy as np
 
 from blendgen import __version__
 from blendgen.formats.flow_viz import SCALE_RULE
+from blendgen.stats import NATURAL_EVERY, natural
 from blendgen.stats.checks import check
 from blendgen.stats.collect import CLASS_SUMS, DRONE, Accumulator, SequenceResult
 from blendgen.stats.histograms import (
     COCO_CLASSES, COCO_LIMITS, DEPTH_RANGE, DIRECTION_MIN_SPEED, FAST_FLOW, FITTED, HISTOGRAMS, LUMINANCE_RANGE,
-    Bins, fitted_bins, jensen_shannon, percentile, wasserstein,
+    as_dict, fitted_bins, jensen_shannon, percentile, wasserstein,
 )
 from blendgen.stats.layout import Dataset
 
@@ -80,22 +81,13 @@ def classes(acc: Accumulator, objects: list[dict]) -> dict:
     return out
 
 
-def _round(values: np.ndarray) -> list[float]:
-    return [float(f"{v:.10g}") for v in values]
-
-
-def _histogram(bins: Bins, counts: np.ndarray) -> dict:
-    return {"unit": bins.unit, "scale": "log10" if bins.log else "linear", "edges": _round(bins.edges()),
-            "counts": [int(c) for c in counts[1:-1]], "below": int(counts[0]), "above": int(counts[-1])}
-
-
 def histograms(acc: Accumulator) -> dict:
     """Every non-empty histogram: bin edges, in-range counts and the counts below and above."""
     out = {}
     for key, bins in HISTOGRAMS.items():
         if _total(acc, key) == 0:
             continue
-        out[key] = _histogram(bins, acc.hist[key])
+        out[key] = as_dict(bins, acc.hist[key])
     coco = [acc.counts.get(f"coco_{c}", 0) for c in COCO_CLASSES]
     if sum(coco):
         out[COCO_KEY] = {"unit": "annotations", "classes": list(COCO_CLASSES),
@@ -111,7 +103,7 @@ def fitted_histograms(results: list[list[SequenceResult]]) -> list[dict]:
         bins = fitted_bins([v for vs in values for v in vs], HISTOGRAMS[key])
         for entry, vs in zip(out, values):
             if vs:
-                entry[key] = _histogram(bins, bins.count(vs))
+                entry[key] = as_dict(bins, bins.count(vs))
     return out
 
 
@@ -144,7 +136,7 @@ def dataset_entry(name: str, role: str, dataset: Dataset, results: list[Sequence
     }
     entry = {"name": name, "role": role, "path": str(dataset.root), "layout": dataset.layout,
              "notes": list(dataset.notes), "summary": summary, "sequences": sequences,
-             "histograms": histograms(merged)}
+             "histograms": histograms(merged), "natural": merged.natural.summary() if merged.natural.frames else None}
     entry["warnings"] = check(entry)
     return entry
 
@@ -162,7 +154,9 @@ def compare(dataset: dict, reference: dict) -> dict:
         emd = wasserstein(p, q, HISTOGRAMS[key]) if key in HISTOGRAMS else None
         statistics[key] = {"jsd": jensen_shannon(p, q), "emd": emd, "emd_unit": sides[0]["unit"]}
     notes = [f"not compared, no data in {name}: {', '.join(keys)}" for name, keys in missing.items() if keys]
-    return {"dataset": dataset["name"], "reference": reference["name"], "statistics": statistics, "notes": notes}
+    both = dataset["natural"] and reference["natural"]
+    return {"dataset": dataset["name"], "reference": reference["name"], "statistics": statistics, "notes": notes,
+            "natural": natural.distance(dataset["natural"], reference["natural"]) if both else None}
 
 
 def _names(datasets: list[Dataset]) -> list[str]:
@@ -176,7 +170,8 @@ def _names(datasets: list[Dataset]) -> list[str]:
     return names
 
 
-def build(datasets: list[Dataset], results: list[list[SequenceResult]], pass_name: str) -> dict:
+def build(datasets: list[Dataset], results: list[list[SequenceResult]], pass_name: str,
+          natural_every: int = NATURAL_EVERY) -> dict:
     """The stats.json document; ``datasets[0]`` is the dataset, the others references."""
     entries = [
         dataset_entry(name, "dataset" if i == 0 else "reference", dataset, seq_results)
@@ -188,6 +183,7 @@ def build(datasets: list[Dataset], results: list[list[SequenceResult]], pass_nam
         "tool": "blendgen stats",
         "blendgen_version": __version__,
         "pass": pass_name,
+        "natural_every": natural_every,
         "conventions": {
             "flow_direction": "degrees, atan2(-v, u): 0 = +x (right), counter-clockwise as seen on screen; "
                               f"pixels slower than {DIRECTION_MIN_SPEED:g} px/frame left out",
@@ -200,6 +196,11 @@ def build(datasets: list[Dataset], results: list[list[SequenceResult]], pass_nam
             "fitted_histograms": "the drone statistics on bins fitted to the data of this report's datasets, "
                                  "for its plots; compare reports on 'histograms'",
             "flow_viz_scale_px": f"per sequence, the speed at which its flow colour images saturate: {SCALE_RULE}",
+            "natural": f"natural-image statistics of every {natural_every}th image of each sequence (its first "
+                       "included): luma = Rec. 709 weights on the sRGB-encoded values (8-bit levels) for the power "
+                       "spectrum (centred square crop of at most 256 px, Hann window), noise (Immerkaer) and edge "
+                       "widths (10-90 % rise); L* for the gradient; contrast against a ring around each box, "
+                       "Weber on linear luminance; see docs/statistics.md",
         },
         "datasets": entries,
         "comparisons": [compare(entries[0], reference) for reference in entries[1:]],

@@ -118,3 +118,43 @@ def drone_row(sequence: dict, d: dict) -> tuple[str, ...]:
             text.span(d["visible_pixels"]), f"{text.box(d['box_smallest'])} – {text.box(d['box_largest'])}"
             if d["box_smallest"] else text.NONE, coco, text.span(d["distance"], digits=3),
             text.span(d["relative_speed"]), occlusion, text.share(d["truncation_max"], 2))
+
+
+NATURAL_HEADER = ("Dataset", "Frames measured", "Spectrum slope (mean spectrum)", "Noise σ, median (8-bit levels)",
+                  "Edges measured", "Edge width 10–90 %, median (px)", "Mean saturation")
+CONTRAST_HEADER = ("Dataset", "Class", "Boxes", "Weber contrast, median", "Peak Weber contrast, median",
+                   "L* difference, median")
+
+
+def _mean_of(hist: dict) -> float | None:
+    counts = hist["counts"]
+    total = sum(counts)
+    if not total:
+        return None
+    edges = hist["edges"]
+    return sum(c * (a + b) / 2 for c, a, b in zip(counts, edges, edges[1:])) / total
+
+
+def natural_rows(datasets: list[dict]) -> list[tuple[str, ...]]:
+    """One row per dataset with natural-image statistics (its ``natural`` summary)."""
+    return [(e["name"], text.number(n["frames"]), text.number(n["spectrum_slope"], 3),
+             text.number(n["noise_sigma_median"], 3), text.number(n["edges"]), text.number(n["edge_width_median"], 3),
+             text.number(_mean_of(n["histograms"]["saturation"]), 2))
+            for e in datasets if (n := e["natural"])]
+
+
+def contrast_rows(datasets: list[dict]) -> list[tuple[str, ...]]:
+    """One row per dataset and object class: the contrast of its boxes against their rings."""
+    return [(e["name"], name, text.number(c["boxes"]), text.number(c["weber_median"], 3),
+             text.number(c["weber_peak_median"], 3), text.number(c["lstar_difference_median"], 3))
+            for e in datasets if e["natural"] for name, c in e["natural"]["contrast"].items()]
+
+
+NATURAL_DISTANCE_HEADER = ("Statistic", "JSD", "EMD", "Difference (dataset − reference)", "Unit")
+
+
+def natural_distance_rows(comparison: dict) -> list[tuple[str, str, str, str, str]]:
+    """The natural-image distances of a comparison: JSD, EMD, the difference of medians (or slopes, or the
+    RMS log-power difference) and the unit."""
+    return [(text.words(key), text.number(d["jsd"], 3), text.number(d["emd"], 4), text.number(d["difference"], 3),
+             d["unit"]) for key, d in (comparison["natural"] or {}).items()]
