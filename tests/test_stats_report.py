@@ -151,6 +151,6 @@ def test_report_in_a_headless_browser(dataset, tmp_path):
     assert facts["width"] == WIDTH and facts["scrollWidth"] <= WIDTH and facts["wide"] == []
     assert facts["images"] and [src for src, loaded in facts["images"] if not loaded] == []
     assert len(facts["contents"]) >= 8 and facts["missing"] == []
-    assert {"#warnings", "#gallery", "#summary", "#drones"} <= set(facts["contents"])
+    assert {"#warnings", "#gallery", "#summary", "#drones", "#natural"} <= set(facts["contents"])
     assert facts["gallery"] == 3 * 4 - 1 + 2  # 3 frames x 4 kinds, no flow for the last; the two legends
     assert "coco_small" in facts["warnings"]

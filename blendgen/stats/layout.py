@@ -177,9 +177,8 @@ def scan_yolo(root: Path) -> Dataset:
         labels = tuple((i, yolo_label(p)) for i, p in _numbered(paths) if yolo_label(p).is_file())
         name = folder.relative_to(base).as_posix() if folder.is_relative_to(base) else folder.name
         sequences.append(_image_sequence(name, paths, yolo_labels=labels, class_names=names))
-    root_dir = base if root.is_file() else root
-    return Dataset(root_dir, YOLO, tuple(s for s in sequences if s.images), ("flow and depth statistics skipped: a YOLO "
-                                                                           "set",))
+    return Dataset(base if root.is_file() else root, YOLO, tuple(s for s in sequences if s.images),
+                   ("flow and depth statistics skipped: a YOLO set",))
 
 
 def scan(root: Path, pass_name: str) -> Dataset:

@@ -13,6 +13,7 @@ around it, per class. Pure NumPy/OpenCV, no files:
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -78,12 +79,6 @@ def _channel_sum(rgb: np.ndarray, weights, curve=None) -> np.ndarray:
         return out
     values = curve(rgb / 255.0) if curve else rgb.astype(np.float64)
     return values[..., 0] * weights[0] + values[..., 1] * weights[1] + values[..., 2] * weights[2]
-
-
-def luma(rgb: np.ndarray) -> np.ndarray:
-    """Rec. 709 weights on the sRGB-encoded values, in 8-bit levels (0..255): the signal a camera's
-    processing and compression work on."""
-    return _channel_sum(_as_uint8_or_levels(rgb), REC709)
 
 
 def linear_luminance(rgb: np.ndarray) -> np.ndarray:
@@ -216,10 +211,10 @@ def _row_edge_widths(luma: np.ndarray) -> np.ndarray:
     gx[:, 1:-1] = 0.5 * (luma[:, 2:] - luma[:, :-2])
     gy[1:-1, :] = 0.5 * (luma[2:, :] - luma[:-2, :])
     ax = np.abs(gx)
-    peak = np.zeros_like(ax, dtype=bool)
-    peak[1:-1, r:w - r] = ((ax[1:-1, r:w - r] >= ax[1:-1, r - 1:w - r - 1]) & (ax[1:-1, r:w - r] > ax[1:-1, r + 1:w - r + 1])
-                           & (np.abs(gy[1:-1, r:w - r]) <= EDGE_STRAIGHT * ax[1:-1, r:w - r])
-                           & (ax[1:-1, r:w - r] >= EDGE_MIN_RISE / (2 * r)))
+    here, left, right = ax[1:-1, r:w - r], ax[1:-1, r - 1:w - r - 1], ax[1:-1, r + 1:w - r + 1]
+    peak = np.zeros_like(ax, dtype=bool)  # a peak along the row, steep enough, the cross gradient small
+    peak[1:-1, r:w - r] = ((here >= left) & (here > right) & (np.abs(gy[1:-1, r:w - r]) <= EDGE_STRAIGHT * here)
+                           & (here >= EDGE_MIN_RISE / (2 * r)))
     rows, cols = np.nonzero(peak)
     if rows.size == 0:
         return np.empty(0)
@@ -302,7 +297,7 @@ class NaturalStatistics:
     def add(self, rgb: np.ndarray, boxes: Iterable[Box] = ()) -> None:
         """One frame (HxWx3, uint8 0..255 or float 0..1) and its objects' boxes."""
         rgb = _as_uint8_or_levels(rgb)
-        luma8 = _channel_sum(rgb, REC709)
+        luma8 = _channel_sum(rgb, REC709)  # luma: the signal a camera's processing and compression work on
         y = _channel_sum(rgb, REC709, srgb_to_linear)
         lum = lstar_of_y(y)
         self.frames += 1
@@ -370,14 +365,9 @@ class NaturalStatistics:
 def summarize(frames: Iterable[np.ndarray], boxes: Iterable[Iterable[Box]] | None = None) -> dict:
     """The summary of ``frames`` (HxWx3, uint8 or float 0..1), with each frame's boxes when given."""
     stats = NaturalStatistics()
-    for frame, frame_boxes in zip(frames, boxes if boxes is not None else _nothing()):
+    for frame, frame_boxes in zip(frames, boxes if boxes is not None else itertools.repeat(())):
         stats.add(frame, frame_boxes)
     return stats.summary()
-
-
-def _nothing():
-    while True:
-        yield ()
 
 
 def _compared(p: dict, q: dict, bins: Bins) -> dict:

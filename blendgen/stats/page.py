@@ -1,5 +1,6 @@
 """report.html: one page in sections (contents, warnings, summary, gallery, sequences, drones, plots,
-natural-image statistics, comparisons, datasets), laid out for a 1280-px-wide window and up; no scripts, images beside it."""
+natural-image statistics, comparisons, datasets), laid out for a 1280-px-wide window and up; no scripts,
+images beside it."""
 
 from __future__ import annotations
 

@@ -319,8 +319,8 @@ def _spectrum(doc: dict) -> Rendered | None:
     ax.set_title("Radially averaged power spectrum")
     ax.legend()
     return Rendered("natural_spectrum", "natural", "Radially averaged power spectrum",
-                    "Of the luma (Rec. 709 weights on the encoded values) in the centred square crop of at most 256 px, "
-                    "mean removed, Hann-windowed; geometric mean over the measured frames. Shaded: the band "
+                    "Of the luma (Rec. 709 weights on the encoded values) in the centred square crop of at most "
+                    "256 px, mean removed, Hann-windowed; geometric mean over the measured frames. Shaded: the band "
                     f"{text.number(band[0], 3)}–{text.number(band[1], 3)} cycles/px the slope is fitted over.",
                     _png(fig))
 
