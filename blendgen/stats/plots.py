@@ -225,7 +225,7 @@ def _luminance_bars(doc: dict) -> list[Rendered]:
         ax.legend(handles=[Patch(color=f"C{i}", label=e["name"]) for i, e in enumerate(doc["datasets"])],
                   loc="upper left")
         caption = (f"Mean L* of {label} per sequence, sorted; lines: {LUMINANCE_RANGE[0]:g}th–"
-                   f"{LUMINANCE_RANGE[1]:g}th percentile." + (f" Every {step}th sequence named." if step > 1 else ""))
+                   f"{LUMINANCE_RANGE[1]:g}th percentile." + (f" One sequence in {step} named." if step > 1 else ""))
         rendered.append(Rendered(name, "image", f"Luminance per sequence, {label}", caption, _png(fig)))
     return rendered
 
