@@ -36,6 +36,7 @@ EDGE_MIN_RISE = 16.0  # 8-bit levels: edges of less contrast are not measured
 EDGE_FLAT = 0.02  # a rise ends where the slope falls to this share of its peak
 EDGE_STRAIGHT = 0.3  # |cross gradient| / |gradient| at most: edges within 17° of the row (or column) direction
 RING_SHARE = 0.5  # the ring around a box is this share of the box's geometric-mean side wide, at least 2 px
+PEAK_PERCENTILES = (1.0, 99.0)  # the box luminance of the peak contrast: the one farther from the ring's mean
 HISTOGRAM_BINS: dict[str, Bins] = {
     **{f"color_{c}": COLOR_CHANNEL for c in CHANNELS}, "saturation": SATURATION, "gradient": IMAGE_GRADIENT,
     "noise_sigma": NOISE_SIGMA, "edge_width": EDGE_WIDTH, "spectrum_slope": SPECTRUM_SLOPE,
@@ -251,9 +252,9 @@ def edge_widths(luma: np.ndarray) -> np.ndarray:
 def box_contrast(y: np.ndarray, lstar: np.ndarray, box: Box) -> dict | None:
     """Contrast of a box's pixels against a ring around it (RING_SHARE of its mean side wide, at least
     2 px, clipped to the frame): Weber contrast of the mean linear luminance, (Y_box - Y_ring) / Y_ring;
-    its peak, with the box's 5th or 95th luminance percentile (whichever lies farther from the ring) for
-    its mean, less diluted by a loose box; and the difference of mean L*. None for an empty box or ring,
-    or a black ring."""
+    its peak, with the box's 1st or 99th luminance percentile (whichever lies farther from the ring) for
+    its mean, little diluted by a loose box (an object of 2 % of its pixels still sets it); and the
+    difference of mean L*. None for an empty box or ring, or a black ring."""
     h, w = y.shape
     x0, y0 = max(int(math.floor(box.x)), 0), max(int(math.floor(box.y)), 0)
     x1, y1 = min(int(math.ceil(box.x + box.w)), w), min(int(math.ceil(box.y + box.h)), h)
@@ -269,7 +270,7 @@ def box_contrast(y: np.ndarray, lstar: np.ndarray, box: Box) -> dict | None:
     background = float(ring_y.mean())
     if background <= 1e-6:
         return None
-    low, high = np.percentile(inner_y, (5.0, 95.0))
+    low, high = np.percentile(inner_y, PEAK_PERCENTILES)
     extreme = low if abs(low - background) >= abs(high - background) else high
     return {"weber": float(inner_y.mean()) / background - 1.0, "weber_peak": float(extreme) / background - 1.0,
             "lstar_difference": float(lstar[y0:y1, x0:x1].mean() - lstar[Y0:Y1, X0:X1][outer].mean())}

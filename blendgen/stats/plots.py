@@ -268,7 +268,7 @@ NATURAL_PLOTS = (
 )
 CONTRAST_PLOTS = (
     ("weber_peak", "Object contrast against its ring (peak)",
-     "Weber contrast of the box's 5th or 95th luminance percentile (whichever lies farther) against the mean of a "
+     "Weber contrast of the box's 1st or 99th luminance percentile (whichever lies farther) against the mean of a "
      "ring around the box: -1 = black on any background, 0 = none."),
     ("weber", "Object contrast against its ring (mean)",
      "Weber contrast (Y_box − Y_ring) / Y_ring of the mean linear luminance of the box and of a ring around it; "
