@@ -49,7 +49,8 @@ examples:
     "stats": """\
 examples:
   blendgen stats out/demo
-  blendgen stats out/mine --reference out/demo --reference /data/MPI-Sintel""",
+  blendgen stats out/mine --reference out/demo --reference /data/MPI-Sintel
+  blendgen stats out/mine --reference ../shared/real_drones_dev --natural-every 1""",
     "setup-blender": """\
 examples:
   blendgen setup-blender /opt/blender-5.3.1-linux-x64/blender
