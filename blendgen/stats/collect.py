@@ -21,7 +21,6 @@ from blendgen.stats.readers import (
 )
 
 
-
 @dataclass
 class Accumulator:
     """Histogram counts (HISTOGRAMS keys), float sums, integer counters, the values of the FITTED

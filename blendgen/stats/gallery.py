@@ -54,7 +54,7 @@ def picked(count: int, limit: int) -> list[int]:
     return sorted({round(i * (count - 1) / (limit - 1)) for i in range(limit)})
 
 
-PNG_COMPRESSION = 1  # zlib level of the flat-coloured tiles (flow, depth, masks): ~10x faster than 9, ~1.3x larger
+PNG_COMPRESSION = 1  # zlib level of the flat-coloured tiles (flow, depth, masks): ~40x faster than 9, ~1.6x larger
 JPEG_QUALITY = 90  # the image tiles: photographs, which PNG encodes slowly and large
 SUFFIX = {"image": ".jpg", "flow": ".png", "depth": ".png", "masks": ".png"}
 
