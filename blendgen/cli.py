@@ -49,7 +49,8 @@ examples:
     "stats": """\
 examples:
   blendgen stats out/demo
-  blendgen stats out/mine --reference out/demo --reference /data/MPI-Sintel""",
+  blendgen stats out/mine --reference out/demo --reference /data/MPI-Sintel
+  blendgen stats out/mine --reference ../shared/real_drones_dev --natural-every 1""",
     "setup-blender": """\
 examples:
   blendgen setup-blender /opt/blender-5.3.1-linux-x64/blender
@@ -233,7 +234,7 @@ def _stats(args):
     from blendgen.stats import main_stats
 
     with confine(args.output or args.dataset / "stats"):
-        return main_stats(args.dataset, args.reference, args.output, args.pass_name, args.jobs)
+        return main_stats(args.dataset, args.reference, args.output, args.pass_name, args.jobs, args.natural_every)
 
 
 def _drone_import(args):
