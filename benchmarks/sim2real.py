@@ -150,11 +150,36 @@ def main() -> int:
         curves = {}
         result["detector"] = yolo_detector.benchmark(synthetic, reals, args, seconds, curves)
         write_plots(args.out, curves)
+    result["summary"] = summary(result)
     result["seconds"] = seconds
     (args.out / "sim2real.md").write_text(markdown(result))
     (args.out / "sim2real.json").write_text(json.dumps(result, indent=1) + "\n")
     print(json.dumps(result, sort_keys=True))
     return 0
+
+
+def summary(result: dict) -> dict:
+    """The headline figures on the first real set and the issue's targets for them: the synthetic-only
+    proxy at least as accurate as the real-trained one, AUC drone-vs-bird >= 0.90, drone recall >= 0.75;
+    detector AP@0.1 >= 0.5 for drones and >= 0.9 x the real-trained detector's (Wisniewski et al. 2024:
+    0.970 / 0.978 on MAV-Vid)."""
+    real = next(iter(result["real_sets"]))
+    synthetic, reference = result["proxy"]["synthetic"][real], result["proxy"]["reference"][real]
+    out = {"real_set": real, "proxy_accuracy": synthetic["accuracy"], "proxy_reference_accuracy": reference["accuracy"],
+           "proxy_auc_drone_vs_background": synthetic["auc_drone_vs_background"],
+           "proxy_auc_drone_vs_bird": synthetic["auc_drone_vs_bird"], "proxy_drone_recall": synthetic["recall"]["drone"]}
+    targets = {"proxy_accuracy_at_least_reference": (synthetic["accuracy"] or 0) >= (reference["accuracy"] or 0),
+               "proxy_auc_drone_vs_bird_0.90": (synthetic["auc_drone_vs_bird"] or 0) >= 0.90,
+               "proxy_drone_recall_0.75": (synthetic["recall"]["drone"] or 0) >= 0.75}
+    if "detector" in result:
+        ap = result["detector"]["scores"]["synthetic"][real]["drone@0.1"]["ap"] or 0.0
+        ap_reference = result["detector"]["scores"]["reference"][real]["drone@0.1"]["ap"] or 0.0
+        out.update(detector_drone_ap_0_1=ap, detector_reference_drone_ap_0_1=ap_reference,
+                   detector_ratio_to_reference=ap / ap_reference if ap_reference else None)
+        targets.update({"detector_drone_ap_0.1_0.5": ap >= 0.5,
+                        "detector_ratio_0.9": bool(ap_reference) and ap >= 0.9 * ap_reference})
+    out["targets_met"] = targets
+    return out
 
 
 def write_plots(out: Path, curves: dict) -> None:
