@@ -83,9 +83,10 @@ def superres_name(frame: int) -> str:
     return f"superres_{frame:04d}.exr"
 
 
-def final_name(frame: int) -> str:
-    """File name of a frame's motion-blurred final-pass image in ``renders/<seq>/<view>/``."""
-    return f"final_{frame:04d}.png"
+def final_name(frame: int, suffix: str = ".png") -> str:
+    """File name of a frame's motion-blurred final-pass image in ``renders/<seq>/<view>/`` (``.exr``: in
+    linear light, for the sensor model)."""
+    return f"final_{frame:04d}{suffix}"
 
 
 def focal_length_px(focal_mm: float, sensor_width_mm: float, width: int) -> float:

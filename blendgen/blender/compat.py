@@ -54,6 +54,16 @@ def use_png(image_settings):
     image_settings.compression = 15
 
 
+def use_rgb_exr(image_settings):
+    """Lossless single-layer EXR of the image (Combined) in linear light, RGB in half float."""
+    if hasattr(image_settings, "media_type"):
+        image_settings.media_type = "IMAGE"
+    image_settings.file_format = "OPEN_EXR"
+    image_settings.color_mode = "RGB"
+    image_settings.color_depth = "16"
+    image_settings.exr_codec = "ZIP"
+
+
 # the physical Sky Texture model of each version, with its radiance relative to 4.5's NISHITA
 # (Blender 5's multiple-scattering sky is about twice as bright at the same strength)
 PHYSICAL_SKIES = {"MULTIPLE_SCATTERING": 2.0, "NISHITA": 1.0}

@@ -14,7 +14,10 @@ the pixel centres, so the standard-resolution data layer is not rendered (see
 ``conventions.standard_data_rendered``).
 
 With ``render.final.enabled`` each view's beauty layer is rendered once more with Cycles motion blur
-into ``final_XXXX.png`` (image only): with motion blur on, the Vector pass is all zeros.
+into ``final_XXXX.png`` (image only): with motion blur on, the Vector pass is all zeros. With
+``render.sensor.enabled`` that render is ``final_XXXX.exr`` instead, its Combined pass in linear light
+(what the exporter's sensor model takes), with Cycles depth of field when ``render.sensor.defocus`` has an
+f-number: the clean render and the data layer stay pinhole and sharp.
 """
 
 import time
@@ -138,10 +141,29 @@ def render_layers(scene, layers, scale=1, motion_blur=False):
     return bpy.data.images["Render Result"]
 
 
-def render_frames(scene, views, render_dir, frames, log=print, final=False, supersample=1, on_frame=None):
+@contextmanager
+def _defocus(cameras, defocus):
+    """Depth of field on ``cameras`` while the block runs, when ``defocus`` has an f-number."""
+    if defocus is None or defocus["f_number"] is None:
+        yield
+        return
+    for camera in cameras:
+        dof = camera.data.dof
+        dof.use_dof, dof.aperture_fstop, dof.focus_distance = True, defocus["f_number"], defocus["focus_distance"]
+    try:
+        yield
+    finally:
+        for camera in cameras:
+            camera.data.dof.use_dof = False
+
+
+def render_frames(scene, views, render_dir, frames, log=print, final=None, supersample=1, on_frame=None):
     """Render ``frames`` of every view into render_dir/<view>/: frame_XXXX.{exr,png}, with
-    ``supersample`` > 1 superres_XXXX.exr, with ``final`` the motion-blurred final_XXXX.png;
+    ``supersample`` > 1 superres_XXXX.exr, with ``final`` (the recipe's ``render`` block, its final pass
+    enabled) the motion-blurred final_XXXX.png, or with its sensor final_XXXX.exr in linear light;
     ``on_frame(frame, seconds)`` is called after each frame."""
+    sensor = final["sensor"] if final is not None and final["sensor"]["enabled"] else None
+    final_format, final_suffix = (compat.use_rgb_exr, ".exr") if sensor else (compat.use_png, ".png")
     folders = {view: Path(render_dir) / view for view in views}
     for folder in folders.values():
         folder.mkdir(parents=True, exist_ok=True)
@@ -159,9 +181,10 @@ def render_frames(scene, views, render_dir, frames, log=print, final=False, supe
             if supersample > 1:
                 result = render_layers(scene, [DATA], scale=supersample)
                 _save(result, scene, folders[view] / conventions.superres_name(frame), compat.use_multilayer_exr)
-            if final:
-                result = render_layers(scene, [BEAUTY], motion_blur=True)
-                _save(result, scene, folders[view] / conventions.final_name(frame), compat.use_png)
+            if final is not None:
+                with _defocus([camera], sensor and sensor["defocus"]):
+                    result = render_layers(scene, [BEAUTY], motion_blur=True)
+                _save(result, scene, folders[view] / conventions.final_name(frame, final_suffix), final_format)
         per_frame = time.monotonic() - tic
         eta = (time.monotonic() - started) / done * (len(frames) - done)
         log(f"frame {done} of {len(frames)}  {per_frame:.2f} s/frame  ETA {eta:.0f} s")

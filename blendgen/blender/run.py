@@ -170,6 +170,6 @@ def render_sequence(recipe, out_root, log=print, frames=None, setup=True, thread
             _write_setup(scene, recipe, render_dir, views, drones)
         first, last = frames or (1, recipe["frames"])
         render.render_frames(scene, views, render_dir, range(first, last + 1), log,
-                             final=recipe["render"]["final"]["enabled"],
+                             final=recipe["render"] if recipe["render"]["final"]["enabled"] else None,
                              supersample=recipe["ground_truth"]["supersample"], on_frame=on_frame)
     return render_dir

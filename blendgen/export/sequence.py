@@ -19,7 +19,7 @@ from blendgen.export import depth as depth_products
 from blendgen.export.corridor import corridor_csv
 from blendgen.export.disparity import disparity_range, ground_truth_disparity, matched_disparity
 from blendgen.export.files import place_rgb_png, write_npy, write_text
-from blendgen.export.final import final_jobs
+from blendgen.export.final import FinalPass
 from blendgen.export.flow import known_flow
 from blendgen.export.localisation import localisation_csv
 from blendgen.export.mot import sequence_folder, write_mot
@@ -63,6 +63,7 @@ class _Layout:
         self.mot = sequence_folder(root / "mot", sequence)
         self.visdrone = root / "visdrone" / f"{sequence}.txt"
         self.localisation = root / "localisation" / f"{sequence}.csv"
+        self.video = root / "video" / sequence
 
     def training(self, product: str, frame: int, suffix: str) -> Path:
         return self.root / "training" / product / self.sequence / f"{frame_name(frame)}{suffix}"
@@ -71,7 +72,8 @@ class _Layout:
         """Every file and folder (or link) of this sequence's export that exists (COCO, YOLO and torchvision/
         span the dataset)."""
         folders = [p for p in (self.root / "training").glob(f"*/{self.sequence}") if p.is_dir() or p.is_symlink()]
-        files = [self.labels, self.corridor, self.mot, self.visdrone, self.localisation, self.spring.folder]
+        files = [self.labels, self.corridor, self.mot, self.visdrone, self.localisation, self.spring.folder,
+                 self.video]
         return sorted(folders) + [p for p in files if p.exists() or p.is_symlink()]
 
 
@@ -202,7 +204,7 @@ def _flow_jobs(out: _Layout, seq: RenderedSequence, flags: dict, index: int, cur
     return jobs
 
 
-def _frame_jobs(out, seq, flags, index, current: _Frame, previous: _Frame | None,
+def _frame_jobs(out, seq, flags, final: FinalPass, index, current: _Frame, previous: _Frame | None,
                 following: _Frame | None) -> list[Callable[[], None]]:
     """Every file write of the frame at 0-based ``index``, as independent jobs."""
     frame = index + 1
@@ -211,7 +213,7 @@ def _frame_jobs(out, seq, flags, index, current: _Frame, previous: _Frame | None
     if seq.stereo:
         jobs += [partial(place_rgb_png, seq.png("left", frame), out.training("clean_left", frame, ".png")),
                  partial(place_rgb_png, seq.png("right", frame), out.training("clean_right", frame, ".png"))]
-    jobs += final_jobs(seq, frame, out.training)
+    jobs += final.jobs(frame)
     if flags["flow"]:
         jobs += _flow_jobs(out, seq, flags, index, current, previous, following)
     if flags["depth"]:
@@ -252,6 +254,7 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
     flags = resolve_outputs(seq.metadata, outputs)
     out = _Layout(Path(root), seq.name)
     remove_sequence_export(root, seq.name)
+    final = FinalPass(seq, out.training, out.video)
     meshes = load_meshes(seq.directory / "meshes.npz")
     width, height = seq.size
     records: list[dict] = []
@@ -275,7 +278,7 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
         for index in range(seq.frame_count):
             # the occlusions of frame t test against the depth of t-1 and t+1: read one frame ahead
             following = _read_frame(seq, index + 1, flags) if index + 1 < seq.frame_count else None
-            jobs = _frame_jobs(out, seq, flags, index, current, previous, following)
+            jobs = _frame_jobs(out, seq, flags, final, index, current, previous, following)
             submitted = [pool.submit(job) for job in jobs]
             if flags["flow"] and following is not None:  # the sequence's flow colour scale, frame by frame
                 scales.append(FlowScale())
@@ -290,6 +293,7 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
             pending, previous, current = submitted, current, following
         for future in pending:
             future.result()
+    final.finish()
     if flags["flow"]:  # one colour scale for the whole sequence: once all its flow is written
         scale = FlowScale()
         for one in scales:

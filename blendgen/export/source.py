@@ -36,13 +36,19 @@ def setup_files(recipe: dict) -> list[str]:
     return ["metadata.json", "meshes.npz", "scene.blend", *library]
 
 
+def sensor_enabled(recipe: dict) -> bool:
+    """Whether the final pass goes through the sensor model (metadata of older renders have no sensor)."""
+    sensor = recipe["render"].get("sensor")
+    return isinstance(sensor, dict) and sensor.get("enabled") is True
+
+
 def frame_files(recipe: dict, frame: int) -> list[str]:
     """The render files of one frame of a (resolved) recipe, relative to ``renders/<seq>/``."""
     names = [f"{frame_name(frame)}.exr", f"{frame_name(frame)}.png"]
     if recipe["ground_truth"]["supersample"] > 1:
         names.append(superres_name(frame))
     if recipe["render"]["final"]["enabled"]:
-        names.append(final_name(frame))
+        names.append(final_name(frame, ".exr" if sensor_enabled(recipe) else ".png"))
     return [f"{view}/{name}" for view in render_views(recipe) for name in names]
 
 

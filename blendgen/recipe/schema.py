@@ -351,6 +351,98 @@ SCENE = Variants("kind", {
     "empty": _scene("empty", {}),
 }, fallback="field", default={}, what="a scene mapping (kind: ..., ...)")
 
+def finish_vignetting(out, given, path, ctx):
+    if out["model"] == "polynomial":
+        a1, a2, a3 = out["coefficients"]
+        falloff = [1 + a1 * r ** 2 + a2 * r ** 4 + a3 * r ** 6 for r in (i / 100 for i in range(101))]
+        if not (min(falloff) > 0 and max(falloff) <= 1 + 1e-9):
+            raise ctx.expected(path + ("coefficients",), "[a1, a2, a3] with 1 + a1 r^2 + a2 r^4 + a3 r^6 in "
+                               "(0, 1] for r in [0, 1]", out["coefficients"])
+    return out
+
+
+def finish_white_balance(out, given, path, ctx):
+    if out["temperature"] is not None:
+        out["gains"] = None  # the exporter's sensor.temperature_gains
+    return out
+
+
+def finish_compression(out, given, path, ctx):
+    if "crf" in given and "bitrate" in given:
+        raise ctx.fail(path + ("bitrate",), "expected only one of 'crf' and 'bitrate', got both")
+    return out
+
+
+def finish_sensor(out, given, path, ctx):
+    if out["bit_depth"] not in (8, 16):
+        raise ctx.expected(path + ("bit_depth",), "8 or 16", out["bit_depth"])
+    if out["bit_depth"] == 16 and out["compression"]["codec"] != "none":
+        raise ctx.fail(path + ("bit_depth",), f"expected 8 with compression codec "
+                       f"{out['compression']['codec']!r} (an 8-bit codec), got 16")
+    low, high = out["exposure"]["range"]
+    if low > high:
+        raise ctx.expected(path + ("exposure", "range"), "[min, max] with min <= max", [low, high])
+    return out
+
+
+# The camera model applied to the final images (blendgen/export/sensor.py, docs/recipe.md "Sensor").
+SENSOR = Map({
+    "enabled": Bool(default=False),
+    "exposure": Map({
+        "mode": Str(choices=["fixed", "auto"], default="fixed"),
+        "ev": Num(-20, 20, default=0.0, doc="stops: fixed exposure, or auto's exposure compensation"),
+        "metering": Str(choices=["mean", "percentile"], default="mean", doc="auto: the luminance statistic"),
+        "percentile": Num(0, 100, default=50.0, doc="auto with metering percentile"),
+        "target": Num(0, 1, lo_open=True, default=0.18, doc="auto: metered linear luminance aimed at"),
+        "speed": Num(0, 1, lo_open=True, default=0.2, doc="auto: fraction of the EV error corrected per frame"),
+        "range": Vec(Num(-20, 20), 2, default=[-10.0, 10.0], doc="auto: [min, max] EV"),
+    }, default={}),
+    "vignetting": Map({
+        "model": Str(choices=["none", "cos4", "polynomial"], default="none"),
+        "coefficients": Vec(Num(-10, 10), 3, default=[0.0, 0.0, 0.0], doc="polynomial: a1, a2, a3"),
+    }, finish=finish_vignetting, default={}),
+    "chromatic_aberration": Vec(Num(-0.05, 0.05), 2, default=[0.0, 0.0],
+                                doc="[red, blue] radial scale - 1 relative to green"),
+    "noise": Map({
+        "full_well": Num(1, 1e6, doc="electrons at saturation at ISO 100; null: no noise"),
+        "iso": Num(25, 409600, default=100.0, doc="gain = iso / 100"),
+        "read_noise": Num(0, 1000, default=2.0, doc="electrons, the dark frame's standard deviation"),
+    }, default={}),
+    "white_balance": Map({
+        "gains": Vec(Num(0, 16, lo_open=True), 3, default=[1.0, 1.0, 1.0], doc="[r, g, b] linear gains"),
+        "temperature": Num(1667, 25000, doc="K: the illuminant the camera balances for; exclusive with gains"),
+    }, exclusive=[("gains", "temperature")], finish=finish_white_balance, default={}),
+    "bloom": Map({
+        "strength": Num(0, 10, default=0.0),
+        "threshold": Num(0, 100, default=1.0, doc="exposed linear level above which light spreads"),
+        "radius": Num(0, 0.5, lo_open=True, default=0.01, doc="Gaussian sigma, fraction of the image width"),
+    }, default={}),
+    "bit_depth": Int(8, 16, default=8, doc="8 or 16"),
+    "defocus": Map({
+        "f_number": Num(0.5, 128, doc="aperture; null: no depth of field"),
+        "focus_distance": Num(0.01, 1e5, default=10.0, doc="m"),
+    }, default={}),
+    "compression": Map({
+        "codec": Str(choices=["none", "jpeg", "h264", "h265"], default="none"),
+        "quality": Int(1, 100, default=90, doc="jpeg quality"),
+        "crf": Int(0, 51, default=23, doc="video: constant rate factor; exclusive with bitrate"),
+        "bitrate": Num(1, 1e6, doc="video: kbit/s"),
+    }, finish=finish_compression, default={}),
+}, finish=finish_sensor, default={})
+
+
+def finish_render(out, given, path, ctx):
+    if not out["sensor"]["enabled"]:
+        return out
+    if not out["final"]["enabled"]:
+        raise ctx.fail(path + ("sensor", "enabled"), "expected render.final.enabled true next to it (the sensor "
+                       "works on the final pass), got render.final.enabled false")
+    if out["final"]["noise"] > 0:
+        raise ctx.fail(path + ("final", "noise"), "expected 0 with render.sensor.enabled (render.sensor.noise "
+                       f"models the noise), got {out['final']['noise']:g}")
+    return out
+
+
 RENDER = Map({
     "engine": Str(choices=["cycles"], default="cycles", doc="fixed"),
     "samples": Int(1, 100000, default=16),
@@ -367,7 +459,8 @@ RENDER = Map({
         "noise": Num(0, 255, default=0.0, doc="Gaussian sensor noise sigma, 8-bit levels"),
         "exposure_jitter": Num(0, 10, default=0.0, doc="per-frame exposure change, up to +-stops"),
     }, default={}),
-}, default={})
+    "sensor": SENSOR,
+}, finish=finish_render, default={})
 
 
 # How the data passes (flow, depth, object ids) are sampled; see conventions "Point samples".
