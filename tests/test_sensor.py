@@ -282,3 +282,20 @@ def test_grey_card_video_is_decoded_into_the_final_frames(grey_card, tmp_path):
     assert all(x.tobytes() == y.tobytes() for x, y in zip(a, left))
     auto = linear(a[1])[2:12].mean()  # auto exposure brings the card's mean towards 0.18
     assert 0.1 < auto < 0.3
+
+
+@pytest.mark.render
+def test_preview_video_and_its_link_in_the_report(grey_card, tmp_path):
+    from blendgen.export.video import read_video
+    from blendgen.stats import compute_stats
+    from blendgen.stats.report import write_report
+
+    root = tmp_path / "a"
+    _export(grey_card, root, {"compression": {"codec": "jpeg", "quality": 50}})
+    preview = list(read_video(root / "video" / "card" / "preview.mp4"))
+    assert len(preview) == 3 and preview[0].shape == (48, 4 * 64, 3)
+    final = _frames(root)[0].astype(int)  # the first tile is the final image (the codec's own losses aside)
+    assert np.abs(preview[0][:, :64].astype(int) - final).mean() < 6
+    assert np.abs(preview[0][:, 64:128].astype(int) - final).mean() > 6  # then the flow colours
+    write_report(compute_stats(root, [], "final"), root / "stats")
+    assert 'href="../video/card/preview.mp4"' in (root / "stats" / "report.html").read_text()

@@ -26,6 +26,7 @@ from blendgen.export.mot import sequence_folder, write_mot
 from blendgen.export.objects import frame_records, labels_document, labels_json
 from blendgen.export.occlusion import flow_occlusions, moved_depth, stereo_occlusions
 from blendgen.export.outputs import resolve_outputs
+from blendgen.export.preview import write_preview
 from blendgen.export.samples import Samples, read_samples
 from blendgen.export.silhouettes import load_meshes
 from blendgen.export.source import RenderedSequence
@@ -300,7 +301,10 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
             scale.merge(one)
         write_sequence_flow_viz([(out.training("flow", f, ".flo"), out.training("flow_viz", f, ".png"))
                                  for f in range(1, seq.frame_count)], scale.value())
-    written(seq.frame_count)  # the last frame's, with the sequence's flow colour images
+    if flags["preview"]:
+        write_preview(out.video / "preview.mp4", out.training, seq.frame_count, seq.size, seq.metadata["fps"], flags,
+                      final.final is not None)
+    written(seq.frame_count)  # the last frame's, with the sequence's flow colour images and its preview
     if seq.supersample > 1:
         link_spring_tree(seq, out.spring, out.training)
     labels = labels_document(seq.name, width, height, seq.metadata["fps"], seq.frame_count, records)

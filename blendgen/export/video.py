@@ -2,7 +2,7 @@
 
 Frames are stored as YUV 4:2:0 (what cameras and players use), so an odd width or height is padded by
 one repeated column or row, which decoding crops again. Encoding is deterministic: the same frames and
-settings give the same bytes (x264 and x265 run without their non-deterministic threading).
+settings give the same bytes (each encoder runs on one thread).
 """
 
 from __future__ import annotations
@@ -34,7 +34,9 @@ def write_video(path: Path, frames: Iterable[np.ndarray], fps: float, codec: str
             for rgb in frames:
                 rgb = _even(np.ascontiguousarray(rgb))
                 if stream is None:
-                    options = {"x265-params": "log-level=error:pools=1"} if codec == "h265" else {}
+                    # one encoder thread: the same bytes whatever the machine's load and core count
+                    options = {"x265-params": "log-level=error:pools=1:frame-threads=1"} if codec == "h265" \
+                        else {"threads": "1"}
                     if bitrate is None:
                         options["crf"] = str(crf)
                     stream = container.add_stream(CODECS[codec], rate=Fraction(fps).limit_denominator(1001),

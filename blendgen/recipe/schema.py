@@ -30,7 +30,7 @@ CAMERA_PRESETS = {
 # body finishes of the built-in material (blendgen/blender/drone_models.py MATERIALS)
 DRONE_MATERIALS = ["plastic", "matte", "metallic", "carbon"]
 OUTPUTS = ["flow", "backward_flow", "depth", "radial_depth", "disparity", "stereo_matching",
-           "masks", "coco", "yolo", "mot", "visdrone", "localisation", "torchvision"]
+           "masks", "coco", "yolo", "mot", "visdrone", "localisation", "torchvision", "preview"]
 STEREO_OUTPUTS = ["disparity", "stereo_matching"]  # default true for stereo, false for mono
 
 # what the files a recipe names start with: plain, gzip- or zstd-compressed .blend; Radiance HDR; OpenEXR

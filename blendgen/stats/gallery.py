@@ -6,6 +6,7 @@ files into PNGs beside report.html."""
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -44,6 +45,7 @@ class GallerySequence:
     depth_range: tuple[float, float] | None  # m, the ends of the depth colours
     drones: list[tuple[int, str, str]]  # (id, name, mask colour as CSS hex)
     frames: list[GalleryFrame]
+    preview: str | None = None  # the exporter's video/<seq>/preview.mp4, relative to the report
 
 
 def picked(count: int, limit: int) -> list[int]:
@@ -132,7 +134,11 @@ def _frame(seq: Sequence, frame: int, gallery: GallerySequence, labels, colors, 
     return item
 
 
-def _sequence(seq: Sequence, entry: dict, out_dir: Path, written: set[Path]) -> GallerySequence | None:
+def _preview(path: Path, out_dir: Path) -> str | None:
+    return Path(os.path.relpath(path.resolve(), out_dir.resolve())).as_posix() if path.is_file() else None
+
+
+def _sequence(seq: Sequence, entry: dict, root: Path, out_dir: Path, written: set[Path]) -> GallerySequence | None:
     numbers = sorted({f for frames in (seq.images, seq.flow, seq.depth) for f, _ in frames})
     if not numbers or not entry["resolutions"]:
         return None
@@ -145,7 +151,7 @@ def _sequence(seq: Sequence, entry: dict, out_dir: Path, written: set[Path]) -> 
         name=seq.name, size=size, zoom=_zoom(size[0]), flow_scale=entry["flow_viz_scale_px"],
         depth_range=(near, max(far, near * 1.01)) if near and far else None,
         drones=[(d["id"], d["name"] or str(d["id"]), "#" + bytes(colors[d["id"]]).hex()) for d in drones],
-        frames=[])
+        frames=[], preview=_preview(root / "video" / seq.name / "preview.mp4", out_dir))
     folder = out_dir / FOLDER / seq.name
     for frame in [numbers[i] for i in picked(len(numbers), 3)]:
         gallery.frames.append(_frame(seq, frame, gallery, labels, colors, folder, out_dir, written))
@@ -162,7 +168,7 @@ def write_gallery(doc: dict, out_dir: Path) -> tuple[list[GallerySequence], int]
     written: set[Path] = set()
     _png(out_dir / FOLDER / "flow_wheel.png", wheel_legend(), written)
     _png(out_dir / FOLDER / "depth_colors.png", depth_legend(), written)
-    sequences = [g for g in (_sequence(s, summaries[s.name], out_dir, written) for s in shown) if g is not None]
+    sequences = [g for g in (_sequence(s, summaries[s.name], dataset.root, out_dir, written) for s in shown) if g is not None]
     for old in sorted((out_dir / FOLDER).rglob("*.png")):
         if old not in written:
             remove(old)

@@ -156,7 +156,8 @@ def _gallery_sequence(g: GallerySequence, anchor: str) -> str:
     rows = "".join(f'<div class="frame">frame {f.frame}</div>' + "".join(_tile(f, k, g.size) for k in TILE_NAMES)
                    for f in g.frames)
     w, h = g.size
-    return (f'<h3 id="{anchor}">{_e(g.name)} <span class="muted">· {w}×{h} px</span></h3>'
+    video = f' · <a href="{_e(g.preview)}">preview video</a>' if g.preview else ""
+    return (f'<h3 id="{anchor}">{_e(g.name)} <span class="muted">· {w}×{h} px{video}</span></h3>'
             f'<div class="legend">{"".join(legend)}</div>'
             f'<div class="tiles{" enlarged" if g.zoom > 1 else ""}">{head}{rows}</div>')
 
