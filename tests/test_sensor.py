@@ -70,11 +70,9 @@ def test_vignetting_cos4_and_polynomial():
     flat = np.full((120, 160, 3), 0.5, np.float32)
     cos4 = model.falloff({"model": "cos4", "coefficients": [0, 0, 0]}, K, 160, 120)
     out = linear(model.sensor_image(flat, settings(bit_depth=16), 0.0, cos4, K, None))
-    for x, y in [(79.5, 59.5), (0, 0), (159, 119), (159, 60), (30, 100)]:
-        angle = math.atan(math.hypot(x - K[0, 2], y - K[1, 2]) / 100.0)
-        value = out[int(y), int(x), 1] if float(x).is_integer() else None
-        if value is not None:
-            assert value == pytest.approx(0.5 * math.cos(angle) ** 4, abs=2e-5)
+    for x, y in [(79, 59), (0, 0), (159, 119), (159, 60), (30, 100)]:
+        angle = math.atan(math.hypot(x - K[0, 2], y - K[1, 2]) / 100.0)  # the pixel ray's, f = 100 px
+        assert out[y, x, 1] == pytest.approx(0.5 * math.cos(angle) ** 4, abs=2e-5)
     assert out[0, 0, 0] < 0.5 * 0.7  # corner of a 77 deg (diagonal) fov
     polynomial = model.falloff({"model": "polynomial", "coefficients": [-0.3, 0.05, -0.01]}, K, 160, 120)
     out = linear(model.sensor_image(flat, settings(bit_depth=16), 0.0, polynomial, K, None))
@@ -120,11 +118,13 @@ def test_fixed_and_auto_exposure():
 def test_a_bright_sky_makes_auto_exposure_darken_a_backlit_drone():
     frame = np.full((120, 160, 3), 0.8, np.float32)  # sky
     frame[50:70, 70:90] = 0.08  # the drone against it
-    for metering, expected in (("mean", 0.18), ("percentile", 0.18)):
+    luminance = 0.8 * (1 - 400 / 19200) + 0.08 * 400 / 19200
+    for metering, metered in (("mean", luminance), ("percentile", 0.8)):  # the median pixel is sky
         exposure = settings(exposure={"mode": "auto", "metering": metering, "percentile": 50})["exposure"]
+        assert model.meter(frame, exposure) == pytest.approx(metered, rel=1e-4)
         ev = model.exposure_values([model.meter(frame, exposure)], exposure)[0]
-        assert 0.8 * 2 ** ev == pytest.approx(expected, rel=0.05) if metering == "percentile" else ev < -2
-        assert 0.08 * 2 ** ev < 0.025  # a dark silhouette, not a mid-grey drone
+        assert ev == pytest.approx(math.log2(0.18 / metered), rel=1e-4) and ev < -2
+        assert 0.08 * 2 ** ev < 0.02  # a dark silhouette, not a mid-grey drone
 
 
 def test_bloom_adds_the_light_above_the_threshold():
@@ -266,6 +266,8 @@ def test_grey_card_render_noise_follows_the_model(grey_card, tmp_path):
 
 @pytest.mark.render
 def test_grey_card_video_is_decoded_into_the_final_frames(grey_card, tmp_path):
+    from blendgen.export.video import read_video
+
     sensor = {"noise": {"full_well": 20000}, "exposure": {"mode": "auto"}, "vignetting": {"model": "cos4"},
               "compression": {"codec": "h264", "crf": 30}}
     for run in ("a", "b"):
@@ -273,11 +275,11 @@ def test_grey_card_video_is_decoded_into_the_final_frames(grey_card, tmp_path):
     a, b = _frames(tmp_path / "a"), _frames(tmp_path / "b")
     assert len(a) == 3 and all(f.shape == (48, 64, 3) and f.dtype == np.uint8 for f in a)
     assert all(x.tobytes() == y.tobytes() for x, y in zip(a, b))
-    for view in ("final.mp4", "final_right.mp4"):
-        video = tmp_path / "a" / "video" / "card" / view
-        assert video.read_bytes() == (tmp_path / "b" / "video" / "card" / view).read_bytes()
-        from blendgen.export.video import read_video
-        assert [f.tobytes() for f in read_video(video, (64, 48))][:1] == [a[0].tobytes()] or view != "final.mp4"
+    for video, product in (("final.mp4", "final"), ("final_right.mp4", "final_right")):
+        path = tmp_path / "a" / "video" / "card" / video
+        assert path.read_bytes() == (tmp_path / "b" / "video" / "card" / video).read_bytes()
+        decoded = list(read_video(path, (64, 48)))  # the kept MP4 holds exactly the frames training reads
+        assert [f.tobytes() for f in decoded] == [f.tobytes() for f in _frames(tmp_path / "a", product)]
     left = _frames(tmp_path / "a", "final_left")
     assert all(x.tobytes() == y.tobytes() for x, y in zip(a, left))
     auto = linear(a[1])[2:12].mean()  # auto exposure brings the card's mean towards 0.18

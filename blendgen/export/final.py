@@ -31,6 +31,7 @@ from blendgen.recipe.validate import Context, check
 
 FINAL_STREAM = 0xF1A1  # keeps these random numbers apart from the recipe seed's other uses
 PRODUCTS = {"left": ["final", "final_left"], "right": ["final_right"]}  # each view's training/ folders
+VIDEOS = {"left": "final.mp4", "right": "final_right.mp4"}  # in video/<seq>/
 
 
 def exposure_stops(seed: int, frame: int, jitter: float) -> float:
@@ -160,7 +161,7 @@ class FinalPass:
         """The MP4 of each view (none without video compression)."""
         if self.sensor is None or self.sensor["compression"]["codec"] not in ("h264", "h265"):
             return []
-        return [self.video / f"{PRODUCTS[view][-1] if view == 'right' else 'final'}.mp4" for view in self.views]
+        return [self.video / VIDEOS[view] for view in self.views]
 
     def finish(self) -> None:
         """Each view's frames through the video codec: the MP4 kept, its decoded frames replace the PNGs."""
