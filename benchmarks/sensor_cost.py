@@ -45,10 +45,11 @@ def main() -> None:
     args = parser.parse_args()
     work = args.keep or Path(tempfile.mkdtemp(prefix="blendgen-sensor-"))
     try:
-        log = subprocess.run([sys.executable, "-m", "blendgen", "render", REPO / "recipes" / "sensor.yaml", "-o",
-                              work, "--frames", "2", "--resolution", "1280x720", "--samples", "16", "--no-export"],
-                             cwd=REPO, capture_output=True, text=True, check=True).stdout
-        seconds = [float(s) for s in re.findall(r"frame \d+ in ([0-9.]+) s", log)]
+        subprocess.run([sys.executable, "-m", "blendgen", "render", REPO / "recipes" / "sensor.yaml", "-o",
+                        work, "--frames", "2", "--resolution", "1280x720", "--samples", "16", "--no-export"],
+                       cwd=REPO, capture_output=True, check=True)  # with --keep, a finished render is kept
+        log = (work / "logs" / "render_sensor_0001-0002.log").read_text()  # Blender's frame loop
+        seconds = [float(s) for s in re.findall(r"([0-9.]+) s/frame", log)]
         frame_render = seconds[-1]  # the second frame: persistent data, as in a long sequence
         render_dir = work / "renders" / "sensor"
         sensor = load_recipe(REPO / "recipes" / "sensor.yaml")["render"]["sensor"]

@@ -70,7 +70,8 @@ def test_demo_resolves():
                            "final": {"enabled": False, "shutter": 0.5, "noise": 0, "exposure_jitter": 0},
                            "sensor": r["render"]["sensor"]}
     assert r["render"]["sensor"]["enabled"] is False  # its defaults: tests/test_sensor.py
-    assert all(r["outputs"].values()) and len(r["outputs"]) == 14  # stereo: disparity too
+    assert r["outputs"].pop("preview") is False  # opt-in
+    assert all(r["outputs"].values()) and len(r["outputs"]) == 13  # stereo: disparity too
     models = [d["model"] for d in r["drones"]]
     assert sorted(models) == ["large_quad", "micro_quad", "micro_quad"]
     colors = [tuple(d["color"]) for d in r["drones"]]

@@ -230,13 +230,18 @@ def grey_card(tmp_path_factory):
     return folder / "out"
 
 
-def _export(source, root, sensor: dict):
+def _export(source, root, sensor: dict, preview: bool = False, command: bool = False):
+    """The grey card's renders exported into ``root`` with ``sensor`` (by `blendgen export` with ``command``)."""
     shutil.copytree(source / "renders", root / "renders")
     meta_path = root / "renders" / "card" / "metadata.json"
     meta = json.loads(meta_path.read_text())
     meta["recipe"]["render"]["sensor"] = settings(**sensor)
+    meta["recipe"]["outputs"]["preview"] = preview
     meta_path.write_text(json.dumps(meta))
-    export_dataset(root, log=lambda _: None)
+    if command:
+        blendgen("export", root)
+    else:
+        export_dataset(root, log=lambda _: None)
     return meta
 
 
@@ -270,8 +275,8 @@ def test_grey_card_video_is_decoded_into_the_final_frames(grey_card, tmp_path):
 
     sensor = {"noise": {"full_well": 20000}, "exposure": {"mode": "auto"}, "vignetting": {"model": "cos4"},
               "compression": {"codec": "h264", "crf": 30}}
-    for run in ("a", "b"):
-        _export(grey_card, tmp_path / run, sensor)
+    for run in ("a", "b"):  # two runs of `blendgen export`: same renders, same bytes
+        _export(grey_card, tmp_path / run, sensor, command=True)
     a, b = _frames(tmp_path / "a"), _frames(tmp_path / "b")
     assert len(a) == 3 and all(f.shape == (48, 64, 3) and f.dtype == np.uint8 for f in a)
     assert all(x.tobytes() == y.tobytes() for x, y in zip(a, b))
@@ -293,7 +298,7 @@ def test_preview_video_and_its_link_in_the_report(grey_card, tmp_path):
     from blendgen.stats.report import write_report
 
     root = tmp_path / "a"
-    _export(grey_card, root, {"compression": {"codec": "jpeg", "quality": 50}})
+    _export(grey_card, root, {"compression": {"codec": "jpeg", "quality": 50}}, preview=True)
     preview = list(read_video(root / "video" / "card" / "preview.mp4"))
     assert len(preview) == 3 and preview[0].shape == (48, 4 * 64, 3)
     final = _frames(root)[0].astype(int)  # the first tile is the final image (the codec's own losses aside)
@@ -301,3 +306,5 @@ def test_preview_video_and_its_link_in_the_report(grey_card, tmp_path):
     assert np.abs(preview[0][:, 64:128].astype(int) - final).mean() > 6  # then the flow colours
     write_report(compute_stats(root, [], "final"), root / "stats")
     assert 'href="../video/card/preview.mp4"' in (root / "stats" / "report.html").read_text()
+    _export(grey_card, tmp_path / "b", {})  # outputs.preview is opt-in
+    assert not (tmp_path / "b" / "video").exists()

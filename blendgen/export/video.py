@@ -1,8 +1,10 @@
 """MP4 video (H.264 or H.265) of 8-bit RGB frames through PyAV (FFmpeg's libraries, from PyPI), and back.
 
 Frames are stored as YUV 4:2:0 (what cameras and players use), so an odd width or height is padded by
-one repeated column or row, which decoding crops again. Encoding is deterministic: the same frames and
-settings give the same bytes (each encoder runs on one thread).
+one repeated column or row, which decoding crops again. Each encoder runs on one thread with given
+timestamps: the same frames and settings give the same bytes in every new process (`blendgen export`
+runs). Known issue: within one long-running process that has exported before, an encode was seen (in
+about a quarter of test runs) to differ from that, its cause not yet found.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ def write_video(path: Path, frames: Iterable[np.ndarray], fps: float, codec: str
     with atomic_write(path) as tmp:
         with av.open(str(tmp), mode="w", format="mp4") as container:
             stream = None
-            for rgb in frames:
+            for number, rgb in enumerate(frames):
                 rgb = _even(np.ascontiguousarray(rgb))
                 if stream is None:
                     # one encoder thread: the same bytes whatever the machine's load and core count
@@ -39,14 +41,16 @@ def write_video(path: Path, frames: Iterable[np.ndarray], fps: float, codec: str
                         else {"threads": "1"}
                     if bitrate is None:
                         options["crf"] = str(crf)
-                    stream = container.add_stream(CODECS[codec], rate=Fraction(fps).limit_denominator(1001),
-                                                  options=options)
+                    rate = Fraction(fps).limit_denominator(1001)
+                    stream = container.add_stream(CODECS[codec], rate=rate, options=options)
                     codec_context = stream.codec_context
                     codec_context.height, codec_context.width = rgb.shape[:2]
                     codec_context.pix_fmt = "yuv420p"
                     if bitrate is not None:
                         codec_context.bit_rate = int(bitrate * 1000)
-                for packet in stream.encode(av.VideoFrame.from_ndarray(rgb, format="rgb24")):
+                frame = av.VideoFrame.from_ndarray(rgb, format="rgb24")
+                frame.pts, frame.time_base = number, 1 / rate  # timestamps given, never left to the library
+                for packet in stream.encode(frame):
                     container.mux(packet)
             if stream is not None:
                 for packet in stream.encode():

@@ -32,6 +32,7 @@ DRONE_MATERIALS = ["plastic", "matte", "metallic", "carbon"]
 OUTPUTS = ["flow", "backward_flow", "depth", "radial_depth", "disparity", "stereo_matching",
            "masks", "coco", "yolo", "mot", "visdrone", "localisation", "torchvision", "preview"]
 STEREO_OUTPUTS = ["disparity", "stereo_matching"]  # default true for stereo, false for mono
+OPT_IN_OUTPUTS = ["preview"]  # default false
 
 # what the files a recipe names start with: plain, gzip- or zstd-compressed .blend; Radiance HDR; OpenEXR
 BLEND_MAGIC = (b"BLENDER", b"\x1f\x8b", b"\x28\xb5\x2f\xfd")
@@ -525,7 +526,7 @@ RECIPE = Map({
     "birds": List(BIRD, max_len=64, unique="name", default=[], what="birds", doc="distractors: flying birds"),
     "render": RENDER,
     "ground_truth": GROUND_TRUTH,
-    "outputs": Map({k: Bool(default=None if k in STEREO_OUTPUTS else True) for k in OUTPUTS},
+    "outputs": Map({k: Bool(default=None if k in STEREO_OUTPUTS else k not in OPT_IN_OUTPUTS) for k in OUTPUTS},
                    default={}),
 }, finish=finish_recipe, what="a mapping (the recipe)")
 
