@@ -41,14 +41,16 @@ def best(repeats: int, run) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=8, help="frames of the video stage")
-    parser.add_argument("--keep", type=Path, help="render here instead of a temporary folder")
+    parser.add_argument("--keep", type=Path, help="render here (or use the render an earlier run kept there)")
     args = parser.parse_args()
     work = args.keep or Path(tempfile.mkdtemp(prefix="blendgen-sensor-"))
     try:
-        subprocess.run([sys.executable, "-m", "blendgen", "render", REPO / "recipes" / "sensor.yaml", "-o",
-                        work, "--frames", "2", "--resolution", "1280x720", "--samples", "16", "--no-export"],
-                       cwd=REPO, capture_output=True, check=True)  # with --keep, a finished render is kept
-        log = (work / "logs" / "render_sensor_0001-0002.log").read_text()  # Blender's frame loop
+        log_path = work / "logs" / "render_sensor_0001-0002.log"  # Blender's frame loop
+        if not log_path.is_file():  # a render kept by an earlier --keep run is used again
+            subprocess.run([sys.executable, "-m", "blendgen", "render", REPO / "recipes" / "sensor.yaml", "-o",
+                            work, "--frames", "2", "--resolution", "1280x720", "--samples", "16", "--no-export"],
+                           cwd=REPO, capture_output=True, check=True)
+        log = log_path.read_text()
         seconds = [float(s) for s in re.findall(r"([0-9.]+) s/frame", log)]
         frame_render = seconds[-1]  # the second frame: persistent data, as in a long sequence
         render_dir = work / "renders" / "sensor"
