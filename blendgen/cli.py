@@ -159,16 +159,17 @@ def _span(values) -> str:
 
 
 def _describe(recipes: list[dict]) -> str:
-    """e.g. '24 frames at 320x240, 16 samples, 3 drones, 2 birds, stereo' (birds when there are any);
-    ranges over a batch's sequences."""
+    """e.g. '24 frames at 320x240, 16 samples, 3 drones, 2 birds, 1 aircraft, stereo' (birds and aircraft when
+    there are any); ranges over a batch's sequences."""
     width, height = (_span([r["resolution"][i] for r in recipes]) for i in (0, 1))
     views = {"stereo" if r["camera"]["baseline"] else "mono" for r in recipes}
-    samples, drones, birds = (_span(values) for values in ([r["render"]["samples"] for r in recipes],
-                                                           [len(r["drones"]) for r in recipes],
-                                                           [len(r["birds"]) for r in recipes]))
+    samples, drones, birds, aircraft = (_span(values) for values in (
+        [r["render"]["samples"] for r in recipes], *([len(r[key]) for r in recipes]
+                                                     for key in ("drones", "birds", "aircraft"))))
     return (f"{_span([r['frames'] for r in recipes])} frames at {width}x{height}, "
             f"{samples} sample{'s' * (samples != '1')}, {drones} drone{'s' * (drones != '1')}, "
-            + (f"{birds} bird{'s' * (birds != '1')}, " if birds != "0" else "") + " or ".join(sorted(views)))
+            + (f"{birds} bird{'s' * (birds != '1')}, " if birds != "0" else "")
+            + (f"{aircraft} aircraft, " if aircraft != "0" else "") + " or ".join(sorted(views)))
 
 
 def _validate(args):

@@ -52,7 +52,7 @@ class Drone:
     half_extents: tuple[float, float, float]
     positions: list  # world position of the box centre per frame
     name: str = ""
-    object_class: str = "drone"  # drone | bird
+    object_class: str = "drone"  # a class of blendgen/export/classes.py
 
 
 @dataclass

@@ -10,6 +10,7 @@ import yaml
 from pycocotools import mask as mask_utils
 
 from blendgen.export import export_dataset
+from blendgen.export.classes import CLASSES
 from blendgen.export.files import place_rgb_png
 from blendgen.export.outputs import resolve_outputs
 from blendgen.export.yolo import split_sequences
@@ -73,7 +74,8 @@ def test_yolo_labels_parse_back_to_the_boxes(dataset):
     root, splits = dataset
     assert splits == {"train": ["alpha_seq"], "val": ["bravo_seq"]}
     data = yaml.safe_load((root / "yolo" / "data.yaml").read_text())
-    assert data["train"] == "images/train" and data["val"] == "images/val" and data["names"] == {0: "drone", 1: "bird"}
+    assert data["train"] == "images/train" and data["val"] == "images/val" and data["names"] == {
+        0: "drone", 1: "bird", 2: "airplane", 3: "helicopter", 4: "glider", 5: "balloon", 6: "kite"}
     objects = [o for o in labels(root, "alpha_seq")["objects"] if o["frame"] == 2 and o["box"]]
     rows = (root / "yolo" / "labels" / "train" / "alpha_seq_frame_0002.txt").read_text().splitlines()
     assert len(rows) == len(objects) == 2
@@ -147,26 +149,28 @@ def test_rgba_renders_become_rgb_clean_images(tmp_path):
     assert (tmp_path / "out" / "d.png").samefile(tmp_path / "c.png")  # RGB: hard-linked
 
 
-def test_every_format_gives_birds_their_own_class(tmp_path):
-    """A drone and a bird: COCO category 2 and YOLO class 1 for the bird; MOT class 8 (a distractor) and
-    VisDrone category 0 (ignored region), both not considered; the labels and localisation name it."""
+def test_every_format_gives_each_class_its_own_id(tmp_path):
+    """A drone, a bird and one aircraft of each kind: COCO categories 1-7 and YOLO classes 0-6 in the class
+    table's order; MOT class 8 (a distractor) and VisDrone category 0 (ignored region) for every distractor,
+    none considered; the labels and localisation name each class."""
+    names = ["drone", "bird", "airplane", "helicopter", "glider", "balloon", "kite"]
+    assert [c.name for c in CLASSES] == names
     syn.build(tmp_path, "sky", syn.Setup(
-        width=64, height=48, focal=50.0, cameras=[syn.camera_pose()] * 2, outputs=FAST,
-        drones=[syn.Drone(1, (0.4, 0.4, 0.4), [(-1.0, 7.0, 0.0)] * 2, name="quad"),
-                syn.Drone(2, (0.3, 0.2, 0.1), [(1.0, 6.0, 0.3)] * 2, name="gull", object_class="bird")]))
+        width=160, height=48, focal=50.0, cameras=[syn.camera_pose()] * 2, outputs=FAST,
+        drones=[syn.Drone(k + 1, (0.3, 0.2, 0.2), [(-3.0 + k, 7.0, 0.1 * k)] * 2, name=f"o{k}", object_class=name)
+                for k, name in enumerate(names)]))
     export_dataset(tmp_path, outputs=FAST, log=lambda _: None)
     records = labels(tmp_path, "sky")["objects"]
-    assert [(o["id"], o["class"]) for o in records] == [(1, "drone"), (2, "bird")] * 2
+    assert [(o["id"], o["class"]) for o in records] == list(enumerate(names, start=1)) * 2
     assert all(o["box"] for o in records)
     coco = json.loads((tmp_path / "annotations" / "coco_instances.json").read_text())
-    assert coco["categories"] == [{"id": 1, "name": "drone", "supercategory": "drone"},
-                                  {"id": 2, "name": "bird", "supercategory": "bird"}]
-    assert [(a["track_id"], a["category_id"]) for a in coco["annotations"]] == [(1, 1), (2, 2)] * 2
+    assert coco["categories"] == [{"id": k, "name": name, "supercategory": name} for k, name in enumerate(names, 1)]
+    assert [(a["track_id"], a["category_id"]) for a in coco["annotations"]] == [(k, k) for k in range(1, 8)] * 2
     yolo = (tmp_path / "yolo" / "labels" / "train" / "sky_frame_0001.txt").read_text().splitlines()
-    assert [row.split()[0] for row in yolo] == ["0", "1"]
+    assert [row.split()[0] for row in yolo] == [str(k) for k in range(7)]
     mot = [row.split(",") for row in (tmp_path / "mot" / "blendgen-train" / "sky" / "gt" / "gt.txt").read_text().splitlines()]
-    assert [(r[1], r[6], r[7]) for r in mot] == [("1", "1", "1"), ("2", "0", "8")] * 2
+    assert [(r[1], r[6], r[7]) for r in mot] == [("1", "1", "1"), *((str(k), "0", "8") for k in range(2, 8))] * 2
     visdrone = [row.split(",") for row in (tmp_path / "visdrone" / "sky.txt").read_text().splitlines()]
-    assert [(r[1], r[6], r[7]) for r in visdrone] == [("1", "1", "11"), ("2", "0", "0")] * 2
+    assert [(r[1], r[6], r[7]) for r in visdrone] == [("1", "1", "11"), *((str(k), "0", "0") for k in range(2, 8))] * 2
     localisation = (tmp_path / "localisation" / "sky.csv").read_text().splitlines()
-    assert [row.split(",")[4] for row in localisation] == ["class", "drone", "bird", "drone", "bird"]
+    assert [row.split(",")[4] for row in localisation] == ["class", *names, *names]

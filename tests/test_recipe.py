@@ -49,7 +49,7 @@ def error_of(path, overrides=None) -> str:
 def test_demo_resolves():
     r = load_recipe(DEMO)
     json.dumps(r)  # plain JSON data
-    assert set(r) == {"name", "seed", "fps", "frames", "resolution", "scene", "camera", "drones", "birds",
+    assert set(r) == {"name", "seed", "fps", "frames", "resolution", "scene", "camera", "drones", "birds", "aircraft",
                       "render", "ground_truth", "outputs"}
     assert r["ground_truth"] == {"supersample": 1}
     assert (r["name"], r["seed"], r["fps"], r["frames"], r["resolution"]) == ("demo", 7, 24, 24, [320, 240])
@@ -231,7 +231,7 @@ def test_missing_recipe_and_non_mapping(tmp_path):
     assert error_of(tmp_path / "none.yaml").startswith(f"{tmp_path / 'none.yaml'}: cannot read the file")
     assert error_of(write(tmp_path, "- a\n")) == f"{tmp_path / 'r.yaml'}:1: (top level): expected a mapping (the recipe), got ['a']"
     assert error_of(write(tmp_path, "drones: []\nname: t\n")).endswith(
-        "r.yaml:1: drones: expected at least one drone (or, for a sequence of negatives, a bird)")
+        "r.yaml:1: drones: expected at least one drone (or, for a sequence of negatives, a bird or an aircraft)")
     assert error_of(write(tmp_path, "seed: 1\n")).endswith("r.yaml:1: name: required key is missing")
 
 

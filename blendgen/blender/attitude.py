@@ -12,6 +12,8 @@ one-sided at its ends (so a path with constant acceleration gives it exactly at 
   lift, the part of a - g perpendicular to the velocity, banked at most ``max_tilt`` from wings-level:
   a level turn at speed v and turn rate w banks by atan(v w / g).
 
+- ``upright`` (balloons, kites): as ``thrust`` with no tilt at all: +Z up, the nose along the heading.
+
 A jitter (deg) adds a seeded smooth wobble of pitch, roll and yaw in the body frame.
 """
 
@@ -119,6 +121,8 @@ def rotations(dynamics, positions, tangents, yaw, fps, max_tilt, jitter, seed):
     per-frame degrees, or None (along the path; a banking flyer always points along its velocity);
     ``max_tilt``, ``jitter``: deg; ``seed``: the jitter's random seed."""
     velocity, acceleration = derivatives(positions, fps)
+    if dynamics == "upright":
+        dynamics, max_tilt = "thrust", 0.0
     if dynamics == "thrust":
         headings = yaw_headings(yaw) if yaw is not None else path_headings(tangents)
         out = thrust_rotations(acceleration, headings, math.radians(max_tilt))

@@ -25,11 +25,14 @@ import bpy
 from mathutils import Matrix, Vector
 
 from blendgen.blender.compat import node_material
+from blendgen.recipe.aircraft import balloon_shape, helicopter_shape
 from blendgen.recipe.birds import shape as bird_shape
 from blendgen.recipe.family import rotor_layout
 
 # +1 = counter-clockwise seen from above (about the propeller's local Z); read by drones.py
 SPIN_PROPERTY = "blendgen_spin"
+# turns of a propeller per turn at the flyer's rpm (a helicopter's tail rotor; default 1); read by run.py
+GEAR_PROPERTY = "blendgen_gear"
 ACCENT_PROPERTY = "blendgen_accent"
 # [share, lag] of a wing part: it turns share x amplitude x sin(beat phase - lag) about its local Y; read
 # by drones.py and wings.py
@@ -217,10 +220,11 @@ def _blade(bm, root, tip, chord, thickness, twist):
         bm.faces.new([verts[i] for i in face])
 
 
-def _propeller(mesh, radius, blades, spin):
-    """Hub and ``blades`` tapered, twisted blades in the local XY plane; the twist follows the spin."""
-    hub_r, hub_h = max(0.004, 0.1 * radius), max(0.006, 0.12 * radius)
-    chord, thickness = max(0.005, 0.2 * radius), max(0.0015, 0.02 * radius)
+def _propeller(mesh, radius, blades, spin, chord=0.2, hub=0.1):
+    """Hub and ``blades`` tapered, twisted blades in the local XY plane; the twist follows the spin.
+    ``chord`` and ``hub`` (the hub's radius) are shares of the radius."""
+    hub_r, hub_h = max(0.004, hub * radius), max(0.006, 1.2 * hub * radius)
+    chord, thickness = max(0.005, chord * radius), max(0.0015, 0.1 * chord * radius)
 
     def build(bm):
         _cylinder(bm, hub_r, hub_h, (0, 0, 0))
@@ -247,9 +251,11 @@ class Part:
     properties: dict = field(default_factory=dict)
 
 
-def _rotor(name, position, rotation, spin, radius, blades):
-    return Part(name, f"prop_{'ccw' if spin > 0 else 'cw'}", partial(_propeller, radius=radius, blades=blades,
-                spin=spin), "prop", position, rotation, properties={SPIN_PROPERTY: spin})
+def _rotor(name, position, rotation, spin, radius, blades, mesh=None, gear=None, **shape):
+    """A propeller part; rotors of one ``mesh`` (default: one per spin direction) share it."""
+    properties = {SPIN_PROPERTY: spin, **({GEAR_PROPERTY: gear} if gear is not None else {})}
+    return Part(name, mesh or f"prop_{'ccw' if spin > 0 else 'cw'}", partial(_propeller, radius=radius, blades=blades,
+                spin=spin, **shape), "prop", position, rotation, properties=properties)
 
 
 # --- multirotors ------------------------------------------------------------------------------------
@@ -393,12 +399,14 @@ def _fixed_wing(design):
 
 # --- birds -----------------------------------------------------------------------------------------
 
-def _slab(bm, outline, thickness, z=0.0):
-    """A flat prism: the convex polygon ``outline`` ([(x, y)] in either order) ``thickness`` thick."""
+def _slab(bm, outline, thickness, z=0.0, matrix=None):
+    """A flat prism: the convex polygon ``outline`` ([(x, y)] in either order) ``thickness`` thick (placed by
+    ``matrix``, when given: a rigid motion)."""
     if sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(outline, outline[1:] + outline[:1])) < 0:
         outline = outline[::-1]  # counter-clockwise seen from above: the faces point outwards
-    top = [bm.verts.new((x, y, z + thickness / 2)) for x, y in outline]
-    bottom = [bm.verts.new((x, y, z - thickness / 2)) for x, y in outline]
+    place = (lambda co: matrix @ Vector(co)) if matrix is not None else (lambda co: co)
+    top = [bm.verts.new(place((x, y, z + thickness / 2))) for x, y in outline]
+    bottom = [bm.verts.new(place((x, y, z - thickness / 2))) for x, y in outline]
     bm.faces.new(top)
     bm.faces.new(bottom[::-1])
     for i in range(len(outline)):
@@ -504,7 +512,206 @@ def _bird(design):
     return partial(_bird_body, design=design, size=size), parts
 
 
-BUILDERS = {"multirotor": _multirotor, "fixed_wing": _fixed_wing, "bird": _bird}
+
+# --- aircraft --------------------------------------------------------------------------------------
+
+def _panel(bm, outline, thickness, matrix):
+    """A flat prism (``_slab``) of ``outline`` in a local XY plane, placed by ``matrix``."""
+    _slab(bm, outline, thickness, matrix=matrix)
+
+
+def _upright(y=0.0):
+    """Local XY to the body's YZ plane (local x along +Z, local y along +Y) at forward position ``y``: a fin."""
+    return Matrix.Translation((0.0, y, 0.0)) @ Matrix.Rotation(-math.pi / 2, 4, "Y")
+
+
+def _wing(mesh, slot, span, root_chord, taper, sweep, leading, z, dihedral, thickness):
+    """Two tapered, swept wing panels from the centre line (root leading edge at y = ``leading``), tip to tip
+    ``span`` with ``dihedral`` (rad)."""
+    half = span / 2 / math.cos(dihedral)
+    back = half * math.tan(sweep)
+    for side in (-1, 1):
+        outline = [(0.0, leading), (side * half, leading - back), (side * half, leading - back - taper * root_chord),
+                   (0.0, leading - root_chord)]
+        tilt = Matrix.Translation((0.0, 0.0, z)) @ Matrix.Rotation(-side * dihedral, 4, "Y")
+        mesh.add(slot, _panel, outline, thickness, tilt)
+
+
+AIRPLANE_HUB = 0.09  # an airplane propeller's hub radius, share of the propeller's
+
+# Per airplane engine layout (glider: none): fuselage radius (share of the length), wing sweep (deg), taper,
+# the wing root's leading edge (share of the length ahead of the centre), wing height (shares of the
+# fuselage radius), dihedral (deg), tailplane span (share of the wingspan), fin height (share of the length),
+# tail on top of the fin (a T-tail)
+LAYOUTS = {
+    "jets": dict(radius=0.0525, sweep=25, taper=0.3, leading=0.1, wing_z=-0.6, dihedral=5, tailplane=0.35,
+                 fin=0.16, t_tail=False),
+    "propeller": dict(radius=0.07, sweep=0, taper=0.7, leading=0.2, wing_z=1.0, dihedral=1.7, tailplane=0.31,
+                      fin=0.18, t_tail=False),
+    "none": dict(radius=0.045, sweep=0, taper=0.4, leading=0.12, wing_z=0.4, dihedral=3, tailplane=0.19,
+                 fin=0.14, t_tail=True),
+}
+
+
+def _airplane(design, engines=None):
+    """(body mesh builder, [Part]) of an airplane (or, ``engines`` none, a glider): a fuselage with a nose, a
+    cabin and a tail cone, wings, a fin and a tailplane; two turbofans under the wing (jets) or a
+    propeller in the nose."""
+    engines = engines or design["engines"]
+    layout = LAYOUTS[engines]
+    span, length, chord = design["wingspan"], design["length"], design["chord"]
+    radius = layout["radius"] * length
+    prop_r = design.get("prop_diameter", 0.0) / 2
+    hub = max(0.006, 1.2 * AIRPLANE_HUB * prop_r)  # the propeller hub's length along the axis (_propeller)
+    nose = length / 2 - (hub if engines == "propeller" else 0.0)
+    tail = -length / 2
+    wing_z = layout["wing_z"] * radius
+    leading = layout["leading"] * length
+    sweep = math.radians(layout["sweep"])
+    fin_height = layout["fin"] * length
+    tail_chord = 0.55 * chord if engines != "none" else 0.9 * chord
+
+    def body(mesh):
+        front = nose - 0.18 * length  # the nose's ellipsoid ends here, the tail cone starts at rear
+        rear = -0.2 * length
+        mesh.add(BODY, _tube, (0.0, rear, 0.0), (0.0, front, 0.0), radius, 24)
+        mesh.add(BODY, _ellipsoid, (radius, nose - front, radius), (0.0, front, 0.0))
+        mesh.add(BODY, _tube, (0.0, rear, 0.0), (0.0, tail, 0.35 * radius), radius, 24, 0.2 * radius)
+        if engines != "jets":
+            mesh.add(LENS, _ellipsoid, (0.75 * radius, 0.12 * length, 0.7 * radius),
+                     (0.0, front - 0.02 * length, 0.55 * radius))
+        _wing(mesh, BODY, span, chord, layout["taper"], sweep, leading, wing_z, math.radians(layout["dihedral"]),
+              max(0.02, 0.1 * chord))
+        fin_root = 1.6 * tail_chord
+        mesh.add(BODY, _panel, [(0.0, tail + fin_root), (fin_height, tail + 0.35 * fin_root + 0.001),
+                                (fin_height, tail), (0.0, tail)], max(0.02, 0.1 * tail_chord), _upright())
+        tailplane_z = fin_height * 0.95 if layout["t_tail"] else 0.3 * radius
+        tailplane = layout["tailplane"] * span
+        back = tailplane / 2 * math.tan(sweep)  # the swept tips end ahead of the tail
+        _wing(mesh, BODY, tailplane, tail_chord, 0.6, sweep, tail + back + tail_chord + 0.02 * length, tailplane_z, 0.0,
+              max(0.02, 0.08 * tail_chord))
+        if engines == "jets":  # turbofans under the wing, a third of the way out
+            nacelle, reach = 0.032 * length, 0.11 * length
+            for side in (-1, 1):
+                x = side * 0.17 * span
+                front_y = leading - abs(x) * math.tan(sweep) + 0.6 * reach
+                mesh.add(ACCENT, _tube, (x, front_y - reach, wing_z - 1.1 * nacelle), (x, front_y, wing_z - 1.1 * nacelle),
+                         nacelle, 16)
+        else:  # a stripe along the fuselage
+            mesh.add(ACCENT, _tube, (radius * 0.98, 0.55 * rear, 0.0), (radius * 0.98, 0.3 * front, 0.0),
+                     0.12 * radius, 8)
+            mesh.add(ACCENT, _tube, (-radius * 0.98, 0.55 * rear, 0.0), (-radius * 0.98, 0.3 * front, 0.0),
+                     0.12 * radius, 8)
+
+    if engines != "propeller":
+        return body, []
+    # the propeller's local Z (its spin axis) along the body's +Y, as a fixed-wing drone's
+    return body, [_rotor("prop_1", (0.0, length / 2 - hub / 2, 0.0), (-math.pi / 2, 0.0, 0.0), 1, prop_r,
+                         design["blades"], chord=0.09, hub=AIRPLANE_HUB)]
+
+
+def _glider(design):
+    return _airplane(design, engines="none")
+
+
+def _helicopter(design):
+    """(body mesh builder, [Part]) of a helicopter: a cabin with its canopy, a tail boom with fin and
+    stabiliser, skids and a mast; the main rotor on the mast and the tail rotor on the fin's left, turning
+    ``tail_ratio`` times per main rotor turn (blendgen.recipe.aircraft.helicopter_shape)."""
+    length = design["length"]
+    at = helicopter_shape(design)
+    radius, tail_radius = design["rotor_diameter"] / 2, design["tail_rotor_diameter"] / 2
+    hub_z = 0.17 * length
+    tail_z = 0.08 * length
+    tail_x = -0.045 * length
+
+    def body(mesh):
+        cabin = (0.075 * length, 0.28 * length, 0.1 * length)
+        mesh.add(BODY, _ellipsoid, cabin, (0.0, length / 2 - cabin[1], 0.0))
+        mesh.add(LENS, _ellipsoid, (0.9 * cabin[0], 0.12 * length, 0.7 * cabin[2]), (0.0, 0.36 * length, 0.02 * length))
+        mesh.add(BODY, _tube, (0.0, -0.02 * length, 0.02 * length), (0.0, at["tail"], tail_z - 0.02 * length),
+                 0.035 * length, 16, 0.015 * length)
+        fin = [(0.0, at["end"] + 0.12 * length), (0.2 * length, at["end"] + 0.06 * length),  # (z, y)
+               (0.2 * length, at["end"]), (-0.04 * length, at["end"])]
+        mesh.add(BODY, _panel, fin, 0.012 * length,
+                 Matrix.Translation((0.0, 0.0, tail_z - 0.06 * length)) @ _upright())
+        mesh.add(BODY, _box, (0.2 * length, 0.04 * length, 0.008 * length), (0.0, -0.33 * length, tail_z - 0.02 * length))
+        mesh.add(ACCENT, _cylinder, 0.012 * length, hub_z - cabin[2] + 0.01 * length,
+                 (0.0, at["mast"], (hub_z + cabin[2]) / 2))
+        skid = 0.006 * length
+        floor = -0.17 * length
+        for side in (-1, 1):
+            x = side * 0.1 * length
+            mesh.add(ACCENT, _tube, (x, -0.06 * length, floor), (x, 0.32 * length, floor), skid, 8)
+            for y in (0.0, 0.22 * length):
+                mesh.add(ACCENT, _tube, (x, y, floor), (0.6 * x, y, -0.6 * cabin[2]), skid, 8)
+
+    return body, [
+        _rotor("prop_main", (0.0, at["mast"], hub_z), (0.0, 0.0, 0.0), 1, radius, design["blades"], mesh="rotor_main",
+               chord=0.065, hub=0.05),
+        # local Z along the body's +X: the tail rotor turns in the body's YZ plane
+        _rotor("prop_tail", (tail_x, at["tail"], tail_z), (0.0, math.pi / 2, 0.0), 1, tail_radius,
+               design["tail_blades"], mesh="rotor_tail", gear=design["tail_ratio"], chord=0.15, hub=0.08),
+    ]
+
+
+def _gore(bm, profile, start, stop):
+    """One panel of a surface of revolution about Z: the ``profile`` [(r, z)] from the top (r = 0) down,
+    between azimuths ``start`` and ``stop`` (rad)."""
+    def ring(angle):
+        return [bm.verts.new((r * math.cos(angle), r * math.sin(angle), z)) for r, z in profile]
+
+    left, right = ring(start), ring(stop)
+    for k in range(len(profile) - 1):
+        quad = [left[k], left[k + 1], right[k + 1], right[k]]
+        bm.faces.new(quad[1:] if k == 0 else quad)  # the top: one point, a triangle
+
+
+def _balloon(design):
+    """(body mesh builder, []) of a hot-air balloon: an envelope of ``gores`` panels, alternately colour
+    and accent (a sphere narrowing to the mouth), cables and the basket (blendgen.recipe.aircraft.balloon_shape)."""
+    at = balloon_shape(design)
+    radius, crown, mouth, basket = at["radius"], at["crown"], at["mouth"], at["basket"]
+    centre = crown - radius
+    # down the sphere from the crown past the equator (exactly: the envelope is the diameter wide), then a
+    # cone to the mouth
+    profile = [(radius * math.sin(math.radians(a)), centre + radius * math.cos(math.radians(a)))
+               for a in (0, 15, 30, 45, 60, 75, 90, 97.5, 105)]
+    (r, z), mouth_r = profile[-1], 0.18 * radius
+    profile += [(mouth_r + (r - mouth_r) * (1 - t), z + (mouth - z) * t) for t in (0.5, 1.0)]
+
+    def body(mesh):
+        n = design["gores"]
+        for k in range(n):
+            mesh.add(BODY if k % 2 == 0 else ACCENT, _gore, profile, 2 * math.pi * k / n, 2 * math.pi * (k + 1) / n)
+        floor = -crown
+        corner = 0.45 * basket
+        for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            mesh.add(ACCENT, _tube, (sx * corner, sy * corner, floor + basket),
+                     (sx * 0.13 * radius, sy * 0.13 * radius, mouth), max(0.005, 0.0015 * design["diameter"]), 6)
+        mesh.add(LENS, _box, (basket, basket, basket), (0.0, 0.0, floor + basket / 2))
+
+    return body, []
+
+
+def _kite(design):
+    """(body mesh builder, []) of a diamond kite: the sail across the body's XZ plane, facing +Y, on a spine
+    and a spar."""
+    span, height = design["span"], design["height"]
+    spar = 0.2 * height
+    stick = max(0.004, 0.012 * height)
+
+    def body(mesh):
+        sail = [(0.0, height / 2), (span / 2, spar), (0.0, -height / 2), (-span / 2, spar)]
+        mesh.add(BODY, _panel, sail, max(0.002, 0.004 * height), Matrix.Rotation(math.pi / 2, 4, "X"))
+        mesh.add(ACCENT, _box, (stick, stick, height), (0.0, -stick, 0.0))
+        mesh.add(ACCENT, _box, (span, stick, stick), (0.0, -2 * stick, spar))
+
+    return body, []
+
+
+BUILDERS = {"multirotor": _multirotor, "fixed_wing": _fixed_wing, "bird": _bird, "airplane": _airplane,
+            "helicopter": _helicopter, "glider": _glider, "balloon": _balloon, "kite": _kite}
 
 
 def _object(collection, name, mesh, body_materials):

@@ -17,28 +17,23 @@ from blendgen.blender.drones import add_drone
 from blendgen.blender.scenes import build_environment
 from blendgen.errors import BlendgenWarning
 from blendgen.formats.npz import write_npz
-from blendgen.recipe import birds
-from blendgen.recipe.family import DYNAMICS, collection_name
-from blendgen.recipe.schema import FLYERS
+from blendgen.recipe import aircraft, birds, family
+from blendgen.recipe.family import DYNAMICS
+from blendgen.recipe.schema import flyers as recipe_flyers
 
 LIBRARY_NAME = "drones.blend"
 
 
-def _collection(spec, object_class):
-    """The generated library's collection of a built-in drone's or a bird's design."""
-    return (birds.collection_name if object_class == "bird" else collection_name)(spec["model"], spec["design"])
+# the generated library's collection of a design, per list of the recipe
+COLLECTIONS = {"drones": family.collection_name, "birds": birds.collection_name,
+               "aircraft": aircraft.collection_name}
 
 
-def _drone_source(spec, object_class, built_in):
-    """(library path, collection, label for the metadata) of a drone or bird spec."""
+def _drone_source(key, spec, built_in):
+    """(library path, collection, label for the metadata) of a drone, bird or aircraft spec."""
     if spec.get("library"):
         return spec["library"], spec["collection"], spec["library"]
-    return built_in, _collection(spec, object_class), LIBRARY_NAME
-
-
-def _flyers(recipe):
-    """(spec, object class) of every drone, then every bird: their ids count 1, 2, ... in this order."""
-    return [(spec, object_class) for key, object_class in FLYERS.items() for spec in recipe[key]]
+    return built_in, COLLECTIONS[key](spec["model"], spec["design"]), LIBRARY_NAME
 
 
 def _attitude(drone, seed):
@@ -53,13 +48,13 @@ def _attitude(drone, seed):
 
 def build_scene(recipe, render_dir, library=None):
     """Reset Blender and assemble the recipe's scene; returns (scene, views, drones), the drones being
-    every flying object, drones then birds. The designs of the drone family and the birds that the recipe
-    uses are generated into ``library`` (default: render_dir / drones.blend), one collection each, and
+    every flying object, drones, birds then aircraft. The designs of the drone family, the birds and the
+    aircraft that the recipe uses are generated into ``library`` (default: render_dir / drones.blend), one collection each, and
     linked from there."""
     library = Path(library or render_dir / LIBRARY_NAME)
     bpy.ops.wm.read_factory_settings(use_empty=True)  # an earlier sequence's models would rename the new ones
-    flyers = [(spec, object_class, _drone_source(spec, object_class, library))
-              for spec, object_class in _flyers(recipe)]
+    flyers = [(spec, object_class, _drone_source(key, spec, library))
+              for key, spec, object_class in recipe_flyers(recipe)]
     designs = {collection: spec["design"] for spec, _, (_, collection, _) in flyers if not spec.get("library")}
     if designs:
         with atomic_write(library) as temp, render.blender_writes(library):
@@ -78,8 +73,9 @@ def build_scene(recipe, render_dir, library=None):
         path = flight.make_path(f"path_{spec['name']}", spec["flight"]["points"], spec["flight"]["smooth"],
                                 scene.collection)
         flight.fly(drone.root, path, spec["flight"], recipe["fps"], recipe["frames"], turn=spec["attitude"] == "level")
-        for prop, direction in drone.propellers:
-            propellers.spin(prop, spec["rpm"], recipe["fps"], direction, rng.uniform(0.0, 2.0 * math.pi))
+        for prop, direction in drone.propellers:  # a helicopter's tail rotor is geared to its main rotor
+            propellers.spin(prop, spec["rpm"] * prop.get(drone_models.GEAR_PROPERTY, 1.0), recipe["fps"], direction,
+                            rng.uniform(0.0, 2.0 * math.pi))
         beat = random.Random(f"{recipe['seed']}/{spec['name']}/flap").uniform(0.0, 2.0 * math.pi)
         for wing in drone.wings:  # one phase for all of a bird's wings: they beat together
             wings.flap(wing, spec["flap_hz"], spec["flap_amplitude"], recipe["fps"], beat)
@@ -161,7 +157,7 @@ def render_sequence(recipe, out_root, log=print, frames=None, setup=True, thread
             raise
         if threads:
             scene.render.threads_mode, scene.render.threads = "FIXED", threads
-        flock = f"{len(recipe['birds'])} birds, " if recipe["birds"] else ""
+        flock = "".join(f"{len(recipe[key])} {key}, " for key in ("birds", "aircraft") if recipe[key])
         log(f"blendgen: {recipe['name']}: {len(recipe['drones'])} drones, {flock}{len(views)} views, "
             f"{recipe['frames']} frames at {recipe['resolution'][0]}x{recipe['resolution'][1]}, "
             f"{recipe['render']['samples']} samples "

@@ -31,7 +31,7 @@ def render_views(recipe: dict) -> list[str]:
 
 def setup_files(recipe: dict) -> list[str]:
     """A sequence's own files in ``renders/<seq>/``, written once (by the unit that renders frame 1)."""
-    built_in = recipe.get("birds") or any(not d.get("library") for d in recipe["drones"])
+    built_in = recipe.get("birds") or recipe.get("aircraft") or any(not d.get("library") for d in recipe["drones"])
     library = ["drones.blend"] if built_in else []
     return ["metadata.json", "meshes.npz", "scene.blend", *library]
 

@@ -52,8 +52,10 @@ FIXED_WING = Map({
 }, what="a fixed-wing design mapping")
 
 KINDS = {"multirotor": MULTIROTOR, "fixed_wing": FIXED_WING}
-# how blendgen.blender.attitude orients each kind (birds: blendgen.recipe.birds)
-DYNAMICS = {"multirotor": "thrust", "fixed_wing": "bank", "bird": "bank"}
+# how blendgen.blender.attitude orients each kind with a dynamic attitude (birds: blendgen.recipe.birds;
+# aircraft: blendgen.recipe.aircraft)
+DYNAMICS = {"multirotor": "thrust", "fixed_wing": "bank", "bird": "bank", "airplane": "bank", "glider": "bank",
+            "helicopter": "thrust", "balloon": "upright", "kite": "upright"}
 
 
 def _multirotor(**keys):

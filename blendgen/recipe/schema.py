@@ -10,7 +10,7 @@ from __future__ import annotations
 import copy
 import math
 
-from . import birds, family
+from . import aircraft, birds, family
 from .encounters import ENCOUNTER, resolve_flights
 from .paths import path_length
 from .validate import Bool, File, FileOr, Int, List, Map, Num, Str, Variants, Vec
@@ -186,12 +186,25 @@ def finish_drone(out, given, path, ctx):
 
 
 def _check_heading(entry, path, what, ctx):
-    """A flyer that banks (fixed-wing, bird) with a dynamic attitude points its nose along its velocity,
-    so takes no yaw."""
-    if family.DYNAMICS[entry["design"]["kind"]] == "bank" and entry["attitude"] == "dynamic" \
+    """A flyer that banks (fixed-wing, bird, airplane, glider) with a dynamic attitude points its nose along
+    its velocity, so takes no yaw."""
+    if family.DYNAMICS.get(entry["design"]["kind"]) == "bank" and entry["attitude"] == "dynamic" \
             and entry["flight"]["yaw"] is not None:
         raise ctx.fail(path + ("flight",), f"expected no yaw (a fixed yaw, a csv yaw column or a hover's) for {what} "
                        "with attitude dynamic: it flies nose along its velocity (attitude: level keys the yaw)")
+
+
+def _check_names(recipe, ctx):
+    """Every flyer's name differs from those of the lists before its own (each list checks its own: unique);
+    all name objects in the labels."""
+    seen = {}
+    for key in FLYERS:
+        for i, entry in enumerate(recipe[key]):
+            if entry["name"] in seen:
+                other, j = seen[entry["name"]]
+                raise ctx.fail((key, i, "name"), f"expected a name no {FLYERS[other]} has, got {entry['name']!r} "
+                               f"(already used by {other}[{j}])")
+        seen.update({entry["name"]: (key, i) for i, entry in enumerate(recipe[key])})
 
 
 def _resolve_designs(recipe, ctx):
@@ -206,19 +219,29 @@ def _resolve_designs(recipe, ctx):
 
 
 def _resolve_birds(recipe, ctx):
-    """Every bird's complete design, and its model's habits where it leaves them unset; bird names differ
-    from drone names (both name objects in the labels)."""
-    drones = {d["name"]: i for i, d in enumerate(recipe["drones"])}
+    """Every bird's complete design, and its model's habits where it leaves them unset."""
     for i, bird in enumerate(recipe["birds"]):
         path = ("birds", i)
-        if bird["name"] in drones:
-            raise ctx.fail(path + ("name",), f"expected a name no drone has, got {bird['name']!r} (already used "
-                           f"by drones[{drones[bird['name']]}])")
         bird["design"] = birds.resolve_design(bird["model"], bird["design"], path + ("design",), ctx)
         for key, value in birds.HABITS[bird["model"]].items():
             if bird[key] is None:
                 bird[key] = copy.deepcopy(value)
         _check_heading(bird, path, "a bird", ctx)
+
+
+def _resolve_aircraft(recipe, ctx):
+    """Every aircraft's complete design, and its model's habits where it leaves them unset."""
+    for i, craft in enumerate(recipe["aircraft"]):
+        path = ("aircraft", i)
+        design = craft["design"] = aircraft.resolve_design(craft["model"], craft["design"], path + ("design",), ctx)
+        kind = design["kind"]
+        if craft["rpm"] and not aircraft.has_rotors(design):
+            raise ctx.fail(path + ("rpm",), f"expected 0 or no rpm for a {kind} of model {craft['model']} (nothing "
+                           f"on it turns), got {craft['rpm']:g}")
+        for key, value in aircraft.HABITS[craft["model"]].items():
+            if craft[key] is None:
+                craft[key] = copy.deepcopy(value)
+        _check_heading(craft, path, f"a {kind}", ctx)
 
 
 DRONE = Map({
@@ -257,6 +280,26 @@ BIRD = Map({
     "attitude_jitter": DRONE.fields["attitude_jitter"],
     "flight": FLIGHT.replace(required=True),
 }, finish=finish_flyer, what="a bird mapping (name:, flight:, ...)")
+
+AIRCRAFT = Map({
+    "name": Str(pattern=NAME, required=True, doc="unique among the recipe's drones, birds and aircraft"),
+    "model": Str(choices=aircraft.MODELS, default="light_aircraft",
+                 doc="an aircraft preset (docs/recipe.md, \"Aircraft\"); its kind is the object class"),
+    "design": family.DesignKeys(example="wingspan:, length:, ...", section="Aircraft",
+                                doc="design keys that override the model's"),
+    "color": RGB.replace(doc="[r, g, b] 0..1 of the paint (a balloon's every other gore); default the model's"),
+    "accent": RGB.replace(doc="[r, g, b] 0..1 of the trim (engines, rotors' hubs, the other gores, a kite's "
+                          "sticks); default the model's"),
+    "material": DRONE.fields["material"],
+    "rpm": Num(0, 100000, doc="main rotor or propeller speed (0: stopped); default the model's; 0 or none for "
+               "models without"),
+    "attitude": DRONE.fields["attitude"].replace(doc="dynamic: airplanes and gliders bank into turns, helicopters "
+                                                 "tilt into their acceleration, balloons and kites hang upright; "
+                                                 "level: upright, nose along the path"),
+    "max_tilt": DRONE.fields["max_tilt"].replace(doc="deg, the largest bank or tilt"),
+    "attitude_jitter": DRONE.fields["attitude_jitter"],
+    "flight": FLIGHT.replace(required=True),
+}, finish=finish_flyer, what="an aircraft mapping (name:, model:, flight:, ...)")
 
 # A static object placed in any scene: an occluder, a calibration target, a backdrop.
 SCENE_OBJECT = Map({
@@ -376,9 +419,20 @@ GROUND_TRUTH = Map({
 }, default={})
 
 
-# The recipe's lists of flying objects and the object class of each (blendgen/export/classes.py): ids
-# count through them in this order.
-FLYERS = {"drones": "drone", "birds": "bird"}
+# The recipe's lists of flying objects, each with what one of its entries is called: ids count through
+# them in this order (flyers).
+FLYERS = {"drones": "drone", "birds": "bird", "aircraft": "aircraft"}
+
+
+def object_class(key, entry):
+    """The object class (blendgen/export/classes.py) of an entry of the recipe's list ``key``: drone, bird,
+    or an aircraft's kind (airplane, helicopter, glider, balloon, kite)."""
+    return entry["design"]["kind"] if key == "aircraft" else FLYERS[key]
+
+
+def flyers(recipe):
+    """(list key, entry, object class) of every flying object of a resolved recipe, in id order."""
+    return [(key, entry, object_class(key, entry)) for key in FLYERS for entry in recipe[key]]
 
 
 def _check_path_lengths(out, ctx):
@@ -400,11 +454,14 @@ def _check_path_lengths(out, ctx):
 
 def finish_recipe(out, given, path, ctx):
     camera = out["camera"]
-    if not out["drones"] and not out["birds"]:
-        raise ctx.fail(("drones",), "expected at least one drone (or, for a sequence of negatives, a bird)")
+    if not any(out[key] for key in FLYERS):
+        raise ctx.fail(("drones",), "expected at least one drone (or, for a sequence of negatives, a bird or "
+                       "an aircraft)")
+    _check_names(out, ctx)
     resolve_flights(out, FLYERS, ctx)
     _resolve_designs(out, ctx)
     _resolve_birds(out, ctx)
+    _resolve_aircraft(out, ctx)
     _check_path_lengths(out, ctx)
     if out["resolution"] is None:
         preset = CAMERA_PRESETS.get(camera["preset"], {})
@@ -428,8 +485,10 @@ RECIPE = Map({
     "scene": FileOr(SCENE, default={}, doc="a scene mapping, or the path of a scene file (scenes/)"),
     "camera": CAMERA,
     "drones": List(DRONE, max_len=64, unique="name", default=[], what="drones",
-                   doc="the drones; may be empty when birds fly (negative sequences)"),
+                   doc="the drones; may be empty when birds or aircraft fly (negative sequences)"),
     "birds": List(BIRD, max_len=64, unique="name", default=[], what="birds", doc="distractors: flying birds"),
+    "aircraft": List(AIRCRAFT, max_len=64, unique="name", default=[], what="aircraft",
+                     doc="distractors: airplanes, helicopters, gliders, balloons, kites"),
     "render": RENDER,
     "ground_truth": GROUND_TRUTH,
     "outputs": Map({k: Bool(default=None if k in STEREO_OUTPUTS else True) for k in OUTPUTS},
