@@ -14,7 +14,7 @@ from pycocotools import mask as mask_utils
 from pycocotools.coco import COCO
 
 from blendgen.export import export_dataset
-from blendgen.export.classes import BY_NAME
+from blendgen.export.classes import BY_NAME, CLASSES
 from blendgen.formats.masks import read_mask16
 from conftest import blendgen, drone_ids, loader, tiny_recipe, write_recipe
 from evaluators import motmetrics_scores, trackeval_scores
@@ -88,7 +88,7 @@ def test_coco_images_resolve_under_the_dataset_root_and_masks_decode_to_the_inst
             np.testing.assert_array_equal(coco.annToMask(a), ids == a["track_id"])
             np.testing.assert_array_equal(mask_utils.decode(a["segmentation"]), ids == a["track_id"])
     assert len(coco.getAnnIds()) == sum(len(visible(root, s)[1]) for s in renders)
-    assert [c["name"] for c in coco.loadCats(coco.getCatIds())] == ["drone", "bird"]
+    assert [c["name"] for c in coco.loadCats(coco.getCatIds())] == [c.name for c in CLASSES]
     for name in ("drone", "bird"):
         assert len(coco.getAnnIds(catIds=[BY_NAME[name].coco])) == sum(len(visible(root, s, name)[1]) for s in renders)
 
@@ -132,7 +132,7 @@ def test_ultralytics_loads_a_moved_or_copied_dataset(dataset, ultralytics_offlin
     for yaml_path, yolo in cases.items():
         data = ultralytics_offline.check_det_dataset(yaml_path)
         assert data["train"] == str(yolo / "images" / "train") and data["val"] == str(yolo / "images" / "val")
-        assert data["names"] == {0: "drone", 1: "bird"} and data["nc"] == 2
+        assert data["names"] == {c.yolo: c.name for c in CLASSES} and data["nc"] == len(CLASSES)
     cfg = get_cfg(DEFAULT_CFG, {"imgsz": 160})
     for split, sequence in (("train", "pair"), ("val", "tiny")):
         built = build_yolo_dataset(cfg, data[split], batch=2, data=data, mode=split)
