@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from blendgen.cli import build_parser
-from blendgen.recipe import RecipeError, birds, family, resolve_recipe
+from blendgen.recipe import RecipeError, aircraft, birds, family, resolve_recipe
 from blendgen.recipe.schema import FLIGHT_SOURCES, SCENE_KINDS
 from conftest import REPO
 
@@ -17,10 +17,14 @@ DOC = REPO / "docs" / "recipe.md"
 KEY = re.compile(r"(?P<indent> *)(?P<item>- )?(?P<key>\w+):(?P<value>[^#]*?)\s*(#.*)?")
 SECTION = re.compile(r" *# (?P<kinds>[a-z]+(?: and [a-z]+)*):")  # e.g. "# field and urban:" in scene
 BASE = {"name": "doc", "frames": 4, "drones": [{"name": "alpha", "flight": {"points": [[0, 4, 1.5], [1, 3, 1.5]]}}],
-        "birds": [{"name": "gull", "flight": {"points": [[0, 5, 2.5], [2, 5, 2.5]]}}]}
-# the design key blocks of "Drone models" and "Birds": (spec of the block's keys, where a value goes, the model)
-DESIGNS = [(family.MULTIROTOR, "drones", "large_quad"), (family.FIXED_WING, "drones", "fixed_wing"),
-           (birds.DESIGN, "birds", "pigeon")]
+        "birds": [{"name": "gull", "flight": {"points": [[0, 5, 2.5], [2, 5, 2.5]]}}],
+        "aircraft": [{"name": "cessna", "flight": {"points": [[0, 80, 30], [40, 80, 30]]}}]}
+# the design key blocks of "Drone models", "Birds" and "Aircraft": (spec of the block's keys, where a value goes, the model)
+# (a glider's block, whose keys a fixed-wing's and a bird's share, first)
+DESIGNS = [(aircraft.GLIDER, "aircraft", "glider"), (family.MULTIROTOR, "drones", "large_quad"),
+           (family.FIXED_WING, "drones", "fixed_wing"), (birds.DESIGN, "birds", "pigeon"),
+           (aircraft.AIRPLANE, "aircraft", "light_aircraft"), (aircraft.HELICOPTER, "aircraft", "helicopter"),
+           (aircraft.BALLOON, "aircraft", "balloon"), (aircraft.KITE, "aircraft", "kite")]
 
 
 def code_blocks(text: str) -> list[list[str]]:
@@ -151,6 +155,6 @@ def test_every_other_snippet_validates_and_every_command_parses(page):
                 checks.append(((where, 0), {**BASE[where][0], "model": model, "design": {key: value}}, None))
                 designs += 1
     assert len(checks) >= 7 and commands >= 1  # the encounter examples and the batch command
-    assert designs >= 15 + 8 + 5  # multirotor, fixed-wing and bird design keys
+    assert designs >= 15 + 8 + 5 + 7 + 6 + 3 + 3 + 2  # multirotor, fixed-wing, bird and aircraft design keys
     found = failures(checks, validate)
     assert not found, "\n".join(found)
