@@ -35,12 +35,12 @@ aircraft:
   - name: heli
     model: helicopter       # 10.16 m rotor at 394 rpm, tail rotor 6.5 times as fast; tilts into its acceleration
     flight:
-      encounter: {kind: orbit, distance: 160, height: 60, radius: 40, speed: 25}
+      encounter: {kind: orbit, distance: 160, height: 35, radius: 40, speed: 25}
   - name: glider
     model: glider           # 17 m span, banking in a thermal
     max_tilt: 40
     flight:
-      encounter: {kind: orbit, distance: 300, height: 140, lateral: 60, radius: 60, speed: 25, clockwise: true}
+      encounter: {kind: orbit, distance: 300, height: 90, lateral: -30, radius: 60, speed: 25, clockwise: true}
   - name: balloon
     model: balloon          # 17 m envelope, drifting at 2 m/s, upright
     flight:

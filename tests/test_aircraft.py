@@ -248,3 +248,22 @@ def test_ultralytics_reads_every_class_with_its_own_id(sky, tmp_path, monkeypatc
     classes = np.concatenate([label["cls"].ravel() for label in built.labels])
     for name in names:
         assert (classes == BY_NAME[name].yolo).sum() == sum(o["class"] == name for o in visible)
+
+
+@pytest.mark.render
+def test_the_statistics_report_shows_every_class_in_its_own_row(sky, tmp_path):
+    from blendgen.stats import compute_stats
+    from blendgen.stats.report import write_report
+
+    out, seq = sky
+    stats = compute_stats(out, [])
+    summary = stats["datasets"][0]["summary"]
+    assert summary["drones"] == 1  # the drone counts count drones only
+    objects = {name: sum(d["class"] == name for d in seq.metadata["drones"]) for name in summary["classes"]}
+    assert objects == {"airplane": 2, "balloon": 1, "bird": 1, "drone": 1, "glider": 1, "helicopter": 1, "kite": 1}
+    assert all(summary["classes"][name]["objects"] == n for name, n in objects.items())
+    write_report(stats, tmp_path / "report")
+    page = (tmp_path / "report" / "report.html").read_text()
+    table = page.split("<h3>Object classes</h3>")[1].split("</table>")[0]
+    rows = [re.findall(r"<td[^>]*>(.*?)</td>", row) for row in table.split("<tr>")[2:]]
+    assert [r[1:3] for r in rows] == [[name, str(n)] for name, n in sorted(objects.items())]
