@@ -90,6 +90,24 @@ def test_design_checks(tmp_path, model, design, expected):
         load_recipe(write_recipe(tmp_path, tiny_recipe(aircraft=[flyer("a", 0, 0, 1, model=model, design=design)])))
 
 
+def test_aircraft_keys_are_drawn_in_batches(tmp_path):
+    """A batch draws each sequence's model, a design key and the rpm; every sequence validates."""
+    from blendgen.batch import resolve_batch
+
+    craft = {**flyer("craft", 0, 40, 20), "model": {"choice": ["light_aircraft", "helicopter"]},
+             "rpm": {"range": [300, 2500]}, "design": {"blades": {"choice": [2, 3, 4]}}}
+    balloon = {**flyer("balloon", 0, 60, 30), "model": "balloon", "design": {"diameter": {"range": [14.0, 18.4]}}}
+    path = write_recipe(tmp_path, tiny_recipe(name="fleet", drones=[], aircraft=[craft, balloon]))
+    sequences = [resolved for _, resolved in resolve_batch(path, 12, 3)]
+    models = {r["aircraft"][0]["model"] for r in sequences}
+    assert models == {"light_aircraft", "helicopter"}
+    assert all(300 <= r["aircraft"][0]["rpm"] <= 2500 and r["aircraft"][0]["design"]["blades"] in (2, 3, 4)
+               for r in sequences)
+    diameters = [r["aircraft"][1]["design"]["diameter"] for r in sequences]
+    assert all(14 <= d <= 18.4 for d in diameters) and len(set(diameters)) == len(diameters)
+    assert [r["aircraft"][1]["design"]["kind"] for r in sequences] == ["balloon"] * 12
+
+
 @pytest.fixture(scope="module")
 def sky(tmp_path_factory):
     """Every aircraft model, a pigeon and a micro quad over an empty world, flying along +x; the helicopter
