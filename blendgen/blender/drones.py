@@ -1,5 +1,5 @@
-"""Drones and birds in the scene: a collection linked from a library .blend, one library override per
-flying object (a "drone" here and in the metadata, whatever its class).
+"""Drones, birds and aircraft in the scene: a collection linked from a library .blend, one library override
+per flying object (a "drone" here and in the metadata, whatever its class).
 
 Linking keeps the mesh data in the library (scene.blend stays small and the library stays the single
 source of each model); the per-drone override gives every drone its own objects, so each can carry its
@@ -32,7 +32,7 @@ class SceneError(UserError):
 class Drone:
     spec: dict
     id: int
-    object_class: str  # drone | bird (blendgen/export/classes.py)
+    object_class: str  # drone, bird or an aircraft kind (blendgen/export/classes.py)
     root: bpy.types.Object  # the empty that flies; the linked objects hang below it
     library: str  # as written in the metadata: relative to the render folder when inside it
     collection: str

@@ -1,5 +1,5 @@
-"""COCO instances (``annotations/coco_instances.json``) over all sequences: visible drones and birds only
-(their categories: ``classes``),
+"""COCO instances (``annotations/coco_instances.json``) over all sequences: visible drones, birds and
+aircraft only (their categories: ``classes``),
 boxes [x, y, w, h] in pixel-edge coordinates, RLE masks from the 16-bit instance masks. Each image's
 ``file_name`` is relative to the dataset root (pycocotools' image root)."""
 

@@ -2,9 +2,9 @@
 ``mot/blendgen-train/<seq>/{gt/gt.txt, seqinfo.ini, img1/000001.png}`` and the seqmap
 ``mot/seqmaps/blendgen-train.txt`` (BENCHMARK ``blendgen``, SPLIT_TO_EVAL ``train``: every sequence).
 
-Rows ``frame,id,left,top,w,h,consider,class,visibility`` for visible drones and birds only: 1-based boxes
-(``conventions.one_based_box``), consider = 1 for a box to evaluate (drones; 0 for birds), the MOT class
-of ``classes`` (birds: a distractor), visibility = 1 - occlusion.
+Rows ``frame,id,left,top,w,h,consider,class,visibility`` for visible flyers only: 1-based boxes
+(``conventions.one_based_box``), consider = 1 for a box to evaluate (drones; 0 for birds and aircraft),
+the MOT class of ``classes`` (birds and aircraft: a distractor), visibility = 1 - occlusion.
 """
 
 from __future__ import annotations

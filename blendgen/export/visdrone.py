@@ -2,7 +2,7 @@
 
 Boxes are 1-based (``conventions.one_based_box``). Drones get the VisDrone category of ``classes``
 (11, "others": its taxonomy has no drone class; the official MOT toolkit scores only pedestrian, car,
-van, truck and bus, so remap before using it), score 1; birds category 0 ("ignored regions"), score 0.
+van, truck and bus, so remap before using it), score 1; birds and aircraft category 0 ("ignored regions"), score 0.
 Truncation: 0 none, 1 partial. Occlusion: 0 none (< 1%), 1 partial (1-50%), 2 heavy (> 50%).
 """
 

@@ -28,7 +28,7 @@ def split_sequences(names: list[str]) -> dict[str, list[str]]:
 
 
 def label_text(objects: list[dict], width: int, height: int) -> str:
-    """``class cx cy w h`` (normalised) per visible drone or bird of one frame."""
+    """``class cx cy w h`` (normalised) per visible drone, bird or aircraft of one frame."""
     lines = []
     for o in objects:
         if o["box"] is not None:
