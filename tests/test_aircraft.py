@@ -285,3 +285,27 @@ def test_the_statistics_report_shows_every_class_in_its_own_row(sky, tmp_path):
     table = page.split("<h3>Object classes</h3>")[1].split("</table>")[0]
     rows = [re.findall(r"<td[^>]*>(.*?)</td>", row) for row in table.split("<tr>")[2:]]
     assert [r[1:3] for r in rows] == [[name, str(n)] for name, n in sorted(objects.items())]
+
+
+@pytest.mark.render
+def test_aircraft_meshes_are_the_same_on_every_run(tmp_path):
+    """Each model's generated meshes: the same vertices and faces, in the same order, from two builds."""
+    import bpy
+
+    from blendgen.blender import drone_models
+
+    def build(path):
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        drone_models.write_library(path, PRESETS)
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        with bpy.data.libraries.load(str(path)) as (source, target):
+            target.meshes = sorted(source.meshes)
+        return {mesh.name: (np.array([v.co for v in mesh.vertices]), np.array([list(p.vertices) for p in mesh.polygons],
+                                                                            dtype=object), [p.material_index for p in mesh.polygons])
+                for mesh in target.meshes}
+
+    first, second = build(tmp_path / "a.blend"), build(tmp_path / "b.blend")
+    assert sorted(first) == sorted(second) and {f"{m}_body" for m in MODELS} <= set(first)
+    for name, (vertices, faces, slots) in first.items():
+        other = second[name]
+        assert np.array_equal(vertices, other[0]) and faces.tolist() == other[1].tolist() and slots == other[2], name
