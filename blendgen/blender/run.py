@@ -49,8 +49,8 @@ def _attitude(drone, seed):
 def build_scene(recipe, render_dir, library=None):
     """Reset Blender and assemble the recipe's scene; returns (scene, views, drones), the drones being
     every flying object, drones, birds then aircraft. The designs of the drone family, the birds and the
-    aircraft that the recipe uses are generated into ``library`` (default: render_dir / drones.blend), one collection each, and
-    linked from there."""
+    aircraft that the recipe uses are generated into ``library`` (default: render_dir / drones.blend), one
+    collection each, and linked from there."""
     library = Path(library or render_dir / LIBRARY_NAME)
     bpy.ops.wm.read_factory_settings(use_empty=True)  # an earlier sequence's models would rename the new ones
     flyers = [(spec, object_class, _drone_source(key, spec, library))

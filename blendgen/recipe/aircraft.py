@@ -12,7 +12,7 @@ as drones' and birds' do.
 from __future__ import annotations
 
 from . import family
-from .validate import Int, Map, Num, Str, check
+from .validate import Int, Map, Num, Str
 
 AIRPLANE = Map({
     "kind": Str(choices=["airplane"]),
@@ -110,18 +110,8 @@ def balloon_shape(design):
 
 def resolve_design(model, given, path, ctx):
     """The complete design of an aircraft of ``model`` with the ``given`` design keys (or None)."""
-    given = dict(given or {})
-    preset = PRESETS[model]
-    kind = given.get("kind", preset["kind"])
-    if kind != preset["kind"]:
-        raise ctx.expected(path + ("kind",), f"{preset['kind']!r} (the kind of model {model})", kind)
-    spec = KINDS[kind]
-    for key in given:
-        owner = next((name for name, other in KINDS.items() if key in other.fields), None)
-        if key not in spec.fields and owner:
-            raise ctx.fail(path + (key,), f"unknown key {key!r} for a {kind} design (model {model}; it belongs "
-                           f"to {owner} designs)")
-    design = check(spec, {**preset, **given}, path, ctx)
+    design = family.preset_design(model, dict(given or {}), PRESETS, KINDS, path, ctx)
+    kind = design["kind"]
     if kind == "helicopter":
         shape = helicopter_shape(design)
         reach = shape["mast"] - shape["tail"]

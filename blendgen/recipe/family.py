@@ -170,6 +170,23 @@ class DesignKeys(Spec):
         return dict(value)
 
 
+def preset_design(model, given, presets, kinds, path, ctx):
+    """The checked design of preset ``model`` ({model: design} ``presets``) with the ``given`` keys
+    overriding its own: the kind stays the preset's, and a key of another of the ``kinds`` ({kind: spec})
+    is named as such (drones; aircraft: blendgen.recipe.aircraft)."""
+    preset = presets[model]
+    kind = given.get("kind", preset["kind"])
+    if kind != preset["kind"]:
+        raise ctx.expected(path + ("kind",), f"{preset['kind']!r} (the kind of model {model})", kind)
+    spec = kinds[kind]
+    for key in given:
+        owner = next((name for name, other in kinds.items() if key in other.fields), None)
+        if key not in spec.fields and owner:
+            raise ctx.fail(path + (key,), f"unknown key {key!r} for a {kind} design (model {model}; it "
+                           f"belongs to {owner} designs)")
+    return check(spec, {**preset, **given}, path, ctx)
+
+
 def resolve_design(model, given, seed_name, path, ctx):
     """The complete design of a drone of ``model`` with the ``given`` design keys (a checked mapping,
     or None); ``random`` draws the keys not given from ``random.Random(seed_name)``."""
@@ -182,17 +199,7 @@ def resolve_design(model, given, seed_name, path, ctx):
         fixed = {k: v for k, v in fixed.items() if k in given}
         design = check(MULTIROTOR, _draw_multirotor(random.Random(seed_name), fixed), path, ctx)
     else:
-        preset = PRESETS[model]
-        kind = given.get("kind", preset["kind"])
-        if kind != preset["kind"]:
-            raise ctx.expected(path + ("kind",), f"{preset['kind']!r} (the kind of model {model})", kind)
-        spec = KINDS[kind]
-        for key in given:
-            owner = next((name for name, other in KINDS.items() if key in other.fields), None)
-            if key not in spec.fields and owner:
-                raise ctx.fail(path + (key,), f"unknown key {key!r} for a {kind} design (model {model}; it "
-                               f"belongs to {owner} designs)")
-        design = check(spec, {**preset, **given}, path, ctx)
+        design = preset_design(model, given, PRESETS, KINDS, path, ctx)
     if design["kind"] == "multirotor":
         _check_multirotor(design, path, ctx)
     return design
