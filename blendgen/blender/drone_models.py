@@ -7,15 +7,17 @@ fuselage, wings, tail and engines, a helicopter's cabin, boom and skids, a ballo
 a kite's sail and sticks; origin at the centre, +Y forward, +Z up) and its moving parts, each a
 mesh object of its own parented to it: one ``<name>_prop_<k>`` per rotor, with its origin on its own
 spin axis, which is its local Z (a fixed-wing's propeller is turned so that local Z points along the
-body's +Y; a helicopter's ``<name>_prop_main`` and ``<name>_prop_tail``, the tail rotor's local Z along the
-body's +X and its ``blendgen_gear`` property its turns per main rotor turn); a bird's four wing parts ``<name>_arm_left|right`` (the inner wing, hinged at the shoulder)
-and ``<name>_hand_left|right`` (the outer wing, parented to the arm and hinged at the wrist), each
+body's +Y; a helicopter's ``<name>_prop_main`` and ``<name>_prop_tail``, the tail rotor's local Z along
+the body's +X and its ``blendgen_gear`` property its turns per main rotor turn); a bird's four wing parts
+``<name>_arm_left|right`` (the inner wing, hinged at the shoulder) and ``<name>_hand_left|right`` (the
+outer wing, parented to the arm and hinged at the wrist), each
 flapping about its own local Y (the body's forward axis) through its origin, as its ``blendgen_flap``
 property says (blendgen.blender.wings). Sizes are real-world metres. The material slots: the body finish
 (colour ``Object.color``, finish from the ``blendgen_*`` custom properties, see ``MATERIALS``), the
 accent (arms, motors, gear, boxes; a bird's wing tips and beak: colour from ``blendgen_accent``), red and
-green emissive LEDs and a dark camera lens (a bird's eyes, an aircraft's canopy, a balloon's basket). The properties are library-overridable, so
-every linked instance has its own colours and finish without touching the library.
+green emissive LEDs and a dark camera lens (a bird's eyes, an aircraft's canopy, a balloon's basket). The
+properties are library-overridable, so every linked instance has its own colours and finish without
+touching the library.
 """
 
 import math
@@ -598,13 +600,12 @@ def _airplane(design, engines=None):
             for side in (-1, 1):
                 x = side * 0.17 * span
                 front_y = leading - abs(x) * math.tan(sweep) + 0.6 * reach
-                mesh.add(ACCENT, _tube, (x, front_y - reach, wing_z - 1.1 * nacelle), (x, front_y, wing_z - 1.1 * nacelle),
-                         nacelle, 16)
-        else:  # a stripe along the fuselage
-            mesh.add(ACCENT, _tube, (radius * 0.98, 0.55 * rear, 0.0), (radius * 0.98, 0.3 * front, 0.0),
-                     0.12 * radius, 8)
-            mesh.add(ACCENT, _tube, (-radius * 0.98, 0.55 * rear, 0.0), (-radius * 0.98, 0.3 * front, 0.0),
-                     0.12 * radius, 8)
+                z = wing_z - 1.1 * nacelle
+                mesh.add(ACCENT, _tube, (x, front_y - reach, z), (x, front_y, z), nacelle, 16)
+        else:  # a stripe along each side of the fuselage
+            for side in (1, -1):
+                x = side * 0.98 * radius
+                mesh.add(ACCENT, _tube, (x, 0.55 * rear, 0.0), (x, 0.3 * front, 0.0), 0.12 * radius, 8)
 
     if engines != "propeller":
         return body, []
