@@ -14,7 +14,7 @@ import pytest
 
 from analytic import predicted_flow
 from blendgen import conventions
-from blendgen.export.classes import BY_NAME, CLASSES as CLASSES_TABLE
+from blendgen.export.classes import BY_NAME, CLASSES
 from blendgen.export.samples import read_samples
 from blendgen.export.source import RenderedSequence
 from blendgen.formats.masks import read_mask16
@@ -27,8 +27,8 @@ from evaluators import trackeval_scores
 SIZES = {"airliner": {"x": 35.8, "y": 37.6}, "light_aircraft": {"x": 11.0, "y": 8.28},
          "helicopter": {"rotor": 10.16, "y": 9.5}, "glider": {"x": 17.0, "y": 8.35},
          "balloon": {"x": 17.0, "z": 24.0}, "kite": {"x": 0.8, "z": 1.0}}
-CLASSES = {"airliner": "airplane", "light_aircraft": "airplane", "helicopter": "helicopter", "glider": "glider",
-           "balloon": "balloon", "kite": "kite"}
+KINDS = {"airliner": "airplane", "light_aircraft": "airplane", "helicopter": "helicopter", "glider": "glider",
+         "balloon": "balloon", "kite": "kite"}  # each model's kind: its object class
 FPS, FRAMES = 24, 5
 RPM = 300.0  # the helicopter's main rotor: 12.5 frames a turn
 PLACES = {"helicopter": (-1.0, 0.0, -4.0), "kite": (-1.6, -9.0, 1.8), "light_aircraft": (-14.0, 25.0, 14.0),
@@ -45,7 +45,7 @@ def test_every_model_validates_with_its_habits(tmp_path):
     fleet = [flyer(model, 0, 0, 1, model=model) for model in MODELS]
     recipe = load_recipe(write_recipe(tmp_path, tiny_recipe(aircraft=fleet)))
     for craft in recipe["aircraft"]:
-        assert craft["design"] == PRESETS[craft["model"]] and craft["design"]["kind"] == CLASSES[craft["model"]]
+        assert craft["design"] == PRESETS[craft["model"]] and craft["design"]["kind"] == KINDS[craft["model"]]
         assert {k: craft[k] for k in HABITS[craft["model"]]} == HABITS[craft["model"]]
     slow = load_recipe(write_recipe(tmp_path, tiny_recipe(aircraft=[flyer("h", 0, 0, 1, model="helicopter", rpm=0,
                                                                           design={"blades": 4})])))["aircraft"][0]
@@ -141,7 +141,7 @@ def test_every_aircraft_renders_with_its_own_id_and_class_at_its_documented_size
     out, seq = sky
     meta = seq.metadata
     assert [(d["name"], d["class"]) for d in meta["drones"]] == \
-        [("quad", "drone"), ("pigeon", "bird"), *((model, CLASSES[model]) for model in PLACES)]
+        [("quad", "drone"), ("pigeon", "bird"), *((model, KINDS[model]) for model in PLACES)]
     assert [d["id"] for d in meta["drones"]] == list(range(1, 9))  # ids go on after the drones' and birds'
     assert len({o["index"] for o in meta["objects"]}) == len(meta["objects"])
     for frame in range(1, FRAMES + 1):
@@ -153,8 +153,9 @@ def test_every_aircraft_renders_with_its_own_id_and_class_at_its_documented_size
         assert drone["model"] == model and drone["collection"] == model and drone["library"] == "drones.blend"
         points = {part: meshes[f"{drone['id']}/{part}/vertices"] @ local(first, part)[:3, :3].T + local(first, part)[:3, 3]
                   for part in drone["parts"]}
-        body = points[f"{model}_body"]
-        extent = dict(zip("xyz", body.max(axis=0) - body.min(axis=0)))
+        # a helicopter's length is its fuselage's (the tail rotor reaches beyond it); else every part
+        measured = points[f"{model}_body"] if model == "helicopter" else np.concatenate(list(points.values()))
+        extent = dict(zip("xyz", measured.max(axis=0) - measured.min(axis=0)))
         if model == "helicopter":
             rotor = meshes[f"{drone['id']}/helicopter_prop_main/vertices"]
             extent["rotor"] = 2 * np.hypot(rotor[:, 0], rotor[:, 1]).max()
@@ -224,7 +225,7 @@ def test_every_class_loads_with_its_own_id_in_pycocotools_and_trackeval(sky, tmp
     out, seq = sky
     labels = json.loads((out / "training" / "objects" / "fleet.json").read_text())
     visible = [o for o in labels["objects"] if o["box"] is not None]
-    names = [c.name for c in CLASSES_TABLE]
+    names = [c.name for c in CLASSES]
     assert names == ["drone", "bird", "airplane", "helicopter", "glider", "balloon", "kite"]
     assert sorted({o["class"] for o in visible}, key=names.index) == names
     coco = COCO(str(out / "annotations" / "coco_instances.json"))
@@ -251,7 +252,7 @@ def test_every_class_loads_with_its_own_id_in_pycocotools_and_trackeval(sky, tmp
 def test_ultralytics_reads_every_class_with_its_own_id(sky, tmp_path, monkeypatch):
     out, _ = sky
     visible = [o for o in json.loads((out / "training" / "objects" / "fleet.json").read_text())["objects"] if o["box"]]
-    names = [c.name for c in CLASSES_TABLE]
+    names = [c.name for c in CLASSES]
     monkeypatch.setenv("YOLO_OFFLINE", "1")
     monkeypatch.setenv("YOLO_CONFIG_DIR", str(tmp_path / "config"))
     utils = loader("ultralytics.data.utils")
