@@ -2,6 +2,7 @@
 the one warning class for what a user should know while things go on."""
 
 import warnings
+from contextlib import contextmanager
 
 
 class UserError(Exception):
@@ -24,3 +25,15 @@ def report_warnings(write) -> None:
 
     warnings.simplefilter("always", BlendgenWarning)
     warnings.showwarning = show
+
+
+@contextmanager
+def recipe_key(path: str):
+    """Name the recipe key (e.g. ``drones[0]``) that the block builds from on any exception leaving it (the
+    innermost name wins): a worker reports a failure that validation should have prevented with it."""
+    try:
+        yield
+    except Exception as error:
+        if not hasattr(error, "recipe_key"):
+            error.recipe_key = path
+        raise

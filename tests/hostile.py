@@ -177,3 +177,45 @@ def generated_cases(count: int, seed: int):
                 text = text[:at] + "[" + text[at:]
             name = f"{how} at {at}"
         yield recipe_case(f"generated {made}: {name}", text, *FILES.items())
+
+
+# --- extremes: tiny, huge and subnormal values of every number that feeds the flight dynamics ------------
+
+EXTREMES = [5e-324, 1e-300, 1e-6, 1e6, 1e300]  # subnormal, tiny, the smallest and largest allowed, huge
+EXTREMES += [-v for v in EXTREMES]
+DYNAMIC = {
+    **BASE, "fps": 24,
+    "drones": [
+        {"name": "h", "model": "hexacopter", "attitude": "dynamic", "max_tilt": 30, "attitude_jitter": 1, "rpm": 9000,
+         "flight": {"points": [[-0.5, 0, 1.5], [0.5, 0.2, 1.6]], "smooth": False, "speed": 0.2, "yaw": 90}},
+        {"name": "w", "model": "fixed_wing", "attitude": "dynamic",
+         "flight": {"points": [[-0.5, 1, 1.5], [0, 1.5, 1.7], [0.5, 1, 1.6]], "start": 0.1, "end": 0.9,
+                    "offset": [0, 0.1, 0]}},
+        {"name": "e", "flight": {"encounter": {"kind": "head_on", "distance": 6, "closing_speed": 1, "lateral": 0.5,
+                                               "height": 0.2}}},
+        {"name": "o", "flight": {"encounter": {"kind": "orbit", "radius": 1, "speed": 1}}},
+        {"name": "r", "flight": {"encounter": {"kind": "random", "extent": 1, "speed": 1}}},
+        {"name": "c", "flight": {"encounter": {"kind": "altitude_change", "climb": 1, "speed": 1}}},
+        {"name": "s", "flight": {"encounter": {"kind": "hover", "jitter": 0.05}}},
+    ],
+    "birds": [{"name": "p", "model": "pigeon", "flap_hz": 6, "flap_amplitude": 40,
+               "flight": {"points": [[0, 2, 1.5], [0.3, 2, 1.5]], "smooth": False}}],
+}
+
+
+def extreme_cases():
+    """``DYNAMIC`` with one number that reaches the flight dynamics (fps, a flyer's flight, attitude,
+    propellers and wing beats) set to each of ``EXTREMES``: each must be refused in one line, or render."""
+    numeric = [p for p in _paths(DYNAMIC) if p and p[0] in ("fps", "frames", "drones", "birds")
+               and isinstance(_value(DYNAMIC, p), (int, float)) and not isinstance(_value(DYNAMIC, p), bool)]
+    for path in numeric:
+        for value in EXTREMES:
+            recipe = copy.deepcopy(DYNAMIC)
+            _edit(recipe, path, lambda t, k: t.__setitem__(k, value))
+            yield recipe_case(f"extreme {'.'.join(map(str, path))} = {value!r}", recipe)
+
+
+def _value(data, path):
+    for key in path:
+        data = data[key]
+    return data

@@ -1,9 +1,11 @@
-"""Datasets at scale: parallel workers, a real two-node Ray cluster, resume after SIGKILL, Ctrl-C during a
-Cycles render, a worker killed mid-unit, changed recipes, the progress view and the run log."""
+"""Datasets at scale: parallel workers, a real two-node Ray cluster, resume after SIGKILL (frame by frame),
+one long sequence cut over several workers, Ctrl-C during a Cycles render, a worker killed mid-unit,
+changed recipes, failures of bad input and of blendgen's own code, the progress view and the run log."""
 
 import json
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -13,6 +15,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from blendgen.orchestrate.units import Unit, render_units, stretches
 from conftest import blendgen, compared_files, tiny_recipe, write_recipe
 
 pytestmark = pytest.mark.render
@@ -207,10 +210,12 @@ def test_a_unit_that_fails_on_bad_input_is_reported_not_retried_and_the_others_g
     bad_drones = [{"name": "x", "library": str(library), "collection": "nothere",
                    "flight": {"points": [[0, 0, 1.5], [0.1, 0, 1.5]]}}]
     bad = write_recipe(tmp_path, tiny_recipe(name="bad", frames=2, resolution=[32, 24], drones=bad_drones))
+    alone = blendgen("render", bad, "-o", tmp_path / "alone", check=False)
+    assert alone.returncode == 1 and not (tmp_path / "alone").exists()  # a failed first render leaves nothing
     result = blendgen("render", bad, good, "-o", tmp_path / "out", check=False)
     assert result.returncode == 1
-    assert "blendgen: error: render bad 1-2: " in result.stderr and "no collection 'nothere'" in result.stderr
-    assert "render bad 1-2 failed" in result.stderr
+    line, = [line for line in result.stderr.splitlines() if "bad" in line]  # one line, with its reason
+    assert line.startswith("blendgen: error: render bad 1-2: ") and "no collection 'nothere'" in line
     assert (tmp_path / "out" / "training" / "clean" / "good" / "frame_0002.png").is_file()
     assert [e["attempt"] for e in events(tmp_path / "out") if e["unit"] == "render bad 1-2"
             and e["event"] == "start"] == [1]
@@ -229,3 +234,120 @@ def test_run_options_are_checked_in_one_line(tmp_path):
         result = blendgen("render", recipe, "-o", tmp_path / "out", *bad, check=False)
         assert result.returncode == 2 and "expected an integer >= 1" in result.stderr
     assert not (tmp_path / "out").exists()
+
+
+LONG = tiny_recipe(name="long", frames=24, resolution=[32, 24], render={"samples": 1})
+LONG["drones"] = [d for d in LONG["drones"] if "speed" not in d["flight"]]  # bravo's path is 0.96 s long
+REPORTED = re.compile(r"^render long \d+-\d+: frame (\d+) in ", re.MULTILINE)
+
+
+@pytest.fixture(scope="module")
+def long_sequence(tmp_path_factory):
+    """A 24-frame sequence rendered and exported by one worker: its recipe and the dataset's bytes."""
+    folder = tmp_path_factory.mktemp("long")
+    recipe = write_recipe(folder, LONG)
+    blendgen("render", recipe, "-o", folder / "one", "--workers", 1)
+    return recipe, compared_files(folder / "one")
+
+
+def run_killed(argv, out, after):
+    """Run a blendgen command and SIGKILL it once it has reported ``after`` rendered frames (0: once the
+    sequence's own files are written, before its first frame; None: let it finish); its reported frames."""
+    process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    frames = []
+    if after == 0:
+        wait_for(lambda: (out / "renders" / "long" / "scene.blend").is_file())
+        process.kill()
+    for line in process.stderr if after != 0 else ():
+        frames += [int(f) for f in REPORTED.findall(line)]
+        if after is not None and len(frames) >= after:
+            process.kill()  # SIGKILL: no handler runs
+            break
+    frames += [int(f) for f in REPORTED.findall(process.stderr.read())]  # printed before it died
+    assert process.wait() == (0 if after is None else -signal.SIGKILL)
+    wait_for(lambda: not workers_running(), timeout=30)  # they die with it (Ray's: when Ray sees the driver go)
+    return frames
+
+
+@pytest.mark.parametrize("workers", [1, 2, "ray"])
+def test_sigkill_at_random_frames_then_resume_renders_only_the_missing_frames_and_the_same_bytes(
+        long_sequence, tmp_path, workers):
+    recipe, reference = long_sequence
+    out = tmp_path / "out"
+    argv = [sys.executable, "-m", "blendgen", "render", str(recipe), "-o", str(out)]
+    cluster = None
+    if workers == "ray":
+        from ray.cluster_utils import Cluster
+
+        cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1})
+        cluster.add_node(num_cpus=1)
+        cluster.wait_for_nodes()
+        argv += ["--cluster", cluster.address]
+    else:
+        argv += ["--workers", str(workers)]
+    in_flight = 2 if workers == "ray" else workers  # frames being rendered at once
+    rng = random.Random(f"kill {workers}")
+    kills = [0, rng.randint(2, 7), rng.randint(10, 16)] if workers == 1 else [rng.randint(2, 9), rng.randint(12, 17)]
+    reported = []
+    try:
+        for after in kills + [None]:
+            frames = run_killed(argv, out, after)
+            assert not set(frames) & set(reported), "a frame rendered already was rendered again"
+            reported += frames
+    finally:
+        if cluster is not None:
+            cluster.shutdown()
+    left = 24 - (len(reported) - len(frames))  # frames not reported before the last run
+    # it rendered them all, but those that a killed run finished and had no time to report (they were found
+    # complete on disk): at most the frames in flight at each kill
+    assert left - in_flight * len(kills) <= len(frames) <= left
+    assert compared_files(out) == reference  # no stray file either (e.g. a scene.blend1)
+    starts = [e["unit"] for e in events(out) if e["event"] == "start" and e["unit"].startswith("render")]
+    assert len(starts) >= len(kills) + 1 and all(name.startswith("render long ") for name in starts)
+
+
+def test_one_sequence_on_three_workers_is_cut_in_three_and_gives_the_bytes_of_one(long_sequence, tmp_path):
+    recipe, reference = long_sequence
+    blendgen("render", recipe, "-o", tmp_path / "three", "--workers", 3)
+    assert compared_files(tmp_path / "three") == reference
+    starts = {e["unit"] for e in events(tmp_path / "three") if e["event"] == "start"}
+    assert starts == {"render long 1-8", "render long 9-16", "render long 17-24", "export long"}
+
+
+def test_render_units_cover_the_missing_frames_in_stretches_cut_for_the_workers():
+    assert stretches([1, 2, 3, 7, 9, 10]) == [(1, 3), (7, 7), (9, 10)]
+    assert render_units({"a": [1, 2, 3, 4, 5, 6], "b": [1, 2]}, None, 2) == \
+        [Unit("render", "a", 1, 6), Unit("render", "b", 1, 2)]  # as many stretches as workers: kept whole
+    assert render_units({"a": list(range(1, 25))}, None, 3) == \
+        [Unit("render", "a", 1, 8), Unit("render", "a", 9, 16), Unit("render", "a", 17, 24)]
+    assert render_units({"a": [3, 4, 5, 6, 20]}, None, 3) == \
+        [Unit("render", "a", 3, 4), Unit("render", "a", 5, 6), Unit("render", "a", 20, 20)]
+    assert render_units({"a": [1, 2, 3, 4, 5]}, 2, 8) == \
+        [Unit("render", "a", 1, 2), Unit("render", "a", 3, 4), Unit("render", "a", 5, 5)]  # --chunk wins
+
+
+HOOK = """# makes the flight dynamics overflow inside blendgen's own code, as fps: 1e-300 once did
+import blendgen.blender.attitude as attitude
+
+derivatives = attitude.derivatives
+attitude.derivatives = lambda positions, fps: derivatives(positions, 1e-300)
+"""
+
+
+def test_an_error_in_blendgens_own_code_is_one_line_with_its_key_not_retried_and_leaves_only_its_log(tmp_path):
+    (tmp_path / "hook").mkdir()
+    (tmp_path / "hook" / "sitecustomize.py").write_text(HOOK)
+    drones = [{**LONG["drones"][0], "attitude": "dynamic"}]
+    recipe = write_recipe(tmp_path, tiny_recipe(name="bug", frames=3, resolution=[32, 24], drones=drones))
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path / "hook"), os.environ.get("PYTHONPATH", "")])}
+    result = subprocess.run([sys.executable, "-m", "blendgen", "render", str(recipe), "-o", str(out)], env=env,
+                            capture_output=True, text=True)
+    assert result.returncode == 1
+    log = out / "logs" / "render_bug_0001-0003.log"
+    line, = result.stderr.splitlines()
+    assert re.fullmatch(r"blendgen: error: render bug 1-3: drones\[0\]: OverflowError: \(34, 'Numerical result out "
+                        r"of range'\) \(blendgen/blender/attitude\.py:\d+: validation let this recipe through, a bug "
+                        rf"to report; traceback in {re.escape(str(log))}\)", line), line
+    assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*")) == ["logs", f"logs/{log.name}"]
+    assert log.read_text().count("Traceback") == 1  # not retried

@@ -17,6 +17,7 @@ from mathutils import Matrix
 from blendgen.blender import attitude
 from blendgen.blender.compat import fcurves
 from blendgen.blender.drones import SceneError
+from blendgen.errors import recipe_key
 
 PATH_TOLERANCE = 1e-4  # m: Blender's float32 curve points shorten or lengthen a path by far less
 CURVE_RESOLUTION = 64  # evaluated points per Bezier segment; keeps the path within 1 mm of the smooth curve
@@ -112,6 +113,7 @@ class Attitude:
     max_tilt: float  # deg
     jitter: float  # deg
     seed: str
+    key: str  # where the flyer is in the recipe, e.g. drones[0]
 
 
 def orient(scene, attitudes, fps, frame_count):
@@ -127,8 +129,9 @@ def orient(scene, attitudes, fps, frame_count):
             positions[k].append(tuple(matrix.translation))
             tangents[k].append(tuple(matrix.col[1][:3]))
     for flyer, points, directions in zip(attitudes, positions, tangents):
-        rotations = attitude.rotations(flyer.dynamics, points, directions, flyer.yaw, fps, flyer.max_tilt,
-                                       flyer.jitter, flyer.seed)
+        with recipe_key(flyer.key):
+            rotations = attitude.rotations(flyer.dynamics, points, directions, flyer.yaw, fps, flyer.max_tilt,
+                                           flyer.jitter, flyer.seed)
         next(c for c in flyer.obj.constraints if c.type == "FOLLOW_PATH").use_curve_follow = False
         flyer.obj.rotation_mode = "QUATERNION"
         previous = None

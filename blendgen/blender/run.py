@@ -10,12 +10,12 @@ from pathlib import Path
 
 import bpy
 
-from blendgen.atomic import atomic_write, check_inside, make_folder, temporary
+from blendgen.atomic import atomic_write, make_folder, temporary
 from blendgen.blender import drone_models, flight, metadata, propellers, render, wings
 from blendgen.blender.cameras import add_observer
 from blendgen.blender.drones import add_drone
 from blendgen.blender.scenes import build_environment
-from blendgen.errors import BlendgenWarning
+from blendgen.errors import BlendgenWarning, recipe_key
 from blendgen.formats.npz import write_npz
 from blendgen.recipe import birds
 from blendgen.recipe.family import DYNAMICS, collection_name
@@ -37,18 +37,20 @@ def _drone_source(spec, object_class, built_in):
 
 
 def _flyers(recipe):
-    """(spec, object class) of every drone, then every bird: their ids count 1, 2, ... in this order."""
-    return [(spec, object_class) for key, object_class in FLYERS.items() for spec in recipe[key]]
+    """(spec, object class, recipe key) of every drone, then every bird: their ids count 1, 2, ... in this
+    order."""
+    return [(spec, object_class, f"{key}[{i}]") for key, object_class in FLYERS.items()
+            for i, spec in enumerate(recipe[key])]
 
 
-def _attitude(drone, seed):
+def _attitude(drone, seed, key):
     """The dynamic attitude of a drone (a user library's flies as a multirotor), or None when level."""
     spec = drone.spec
     if spec["attitude"] == "level":
         return None
     dynamics = DYNAMICS[spec["design"]["kind"]] if spec.get("design") else "thrust"
     return flight.Attitude(drone.root, dynamics, spec["flight"]["yaw"], spec["max_tilt"], spec["attitude_jitter"],
-                           f"{seed}/{spec['name']}/attitude")
+                           f"{seed}/{spec['name']}/attitude", key)
 
 
 def build_scene(recipe, render_dir, library=None):
@@ -58,9 +60,9 @@ def build_scene(recipe, render_dir, library=None):
     linked from there."""
     library = Path(library or render_dir / LIBRARY_NAME)
     bpy.ops.wm.read_factory_settings(use_empty=True)  # an earlier sequence's models would rename the new ones
-    flyers = [(spec, object_class, _drone_source(spec, object_class, library))
-              for spec, object_class in _flyers(recipe)]
-    designs = {collection: spec["design"] for spec, _, (_, collection, _) in flyers if not spec.get("library")}
+    flyers = [(spec, object_class, key, _drone_source(spec, object_class, library))
+              for spec, object_class, key in _flyers(recipe)]
+    designs = {collection: spec["design"] for spec, _, _, (_, collection, _) in flyers if not spec.get("library")}
     if designs:
         with atomic_write(library) as temp, render.blender_writes(library):
             drone_models.write_library(temp, designs)
@@ -72,20 +74,22 @@ def build_scene(recipe, render_dir, library=None):
     scene.camera = views["left"]
     rng = random.Random(recipe["seed"])
     drones = []
-    for drone_id, (spec, object_class, (source, collection, label)) in enumerate(flyers, start=1):
-        first_index = 1 + sum(len(d.parts) for d in drones)
-        drone = add_drone(scene, spec, drone_id, object_class, first_index, source, collection, label)
-        path = flight.make_path(f"path_{spec['name']}", spec["flight"]["points"], spec["flight"]["smooth"],
-                                scene.collection)
-        flight.fly(drone.root, path, spec["flight"], recipe["fps"], recipe["frames"], turn=spec["attitude"] == "level")
-        for prop, direction in drone.propellers:
-            propellers.spin(prop, spec["rpm"], recipe["fps"], direction, rng.uniform(0.0, 2.0 * math.pi))
-        beat = random.Random(f"{recipe['seed']}/{spec['name']}/flap").uniform(0.0, 2.0 * math.pi)
-        for wing in drone.wings:  # one phase for all of a bird's wings: they beat together
-            wings.flap(wing, spec["flap_hz"], spec["flap_amplitude"], recipe["fps"], beat)
+    for drone_id, (spec, object_class, key, (source, collection, label)) in enumerate(flyers, start=1):
+        with recipe_key(key):
+            first_index = 1 + sum(len(d.parts) for d in drones)
+            drone = add_drone(scene, spec, drone_id, object_class, first_index, source, collection, label)
+            path = flight.make_path(f"path_{spec['name']}", spec["flight"]["points"], spec["flight"]["smooth"],
+                                    scene.collection)
+            flight.fly(drone.root, path, spec["flight"], recipe["fps"], recipe["frames"],
+                       turn=spec["attitude"] == "level")
+            for prop, direction in drone.propellers:
+                propellers.spin(prop, spec["rpm"], recipe["fps"], direction, rng.uniform(0.0, 2.0 * math.pi))
+            beat = random.Random(f"{recipe['seed']}/{spec['name']}/flap").uniform(0.0, 2.0 * math.pi)
+            for wing in drone.wings:  # one phase for all of a bird's wings: they beat together
+                wings.flap(wing, spec["flap_hz"], spec["flap_amplitude"], recipe["fps"], beat)
         drones.append(drone)
-    flight.orient(scene, [a for a in (_attitude(d, recipe["seed"]) for d in drones) if a], recipe["fps"],
-                  recipe["frames"])
+    attitudes = (_attitude(d, recipe["seed"], key) for d, (_, _, key, _) in zip(drones, flyers))
+    flight.orient(scene, [a for a in attitudes if a], recipe["fps"], recipe["frames"])
     _remove_scripts()
     _warn_missing_files()
     return scene, views, drones
@@ -134,17 +138,17 @@ def _write_setup(scene, recipe, render_dir, views, drones):
     with atomic_write(render_dir / "meshes.npz") as temp:
         write_npz(temp, metadata.mesh_arrays(drones))
     scene.frame_set(scene.frame_start)
-    check_inside(render_dir / "scene.blend")
-    with render.blender_writes(render_dir / "scene.blend"):
-        bpy.ops.wm.save_as_mainfile(filepath=str(render_dir / "scene.blend"), relative_remap=True, copy=True)
+    # saved under a fresh name, then renamed: Blender keeps an earlier file it saves over as scene.blend1
+    with atomic_write(render_dir / "scene.blend") as temp, render.blender_writes(render_dir / "scene.blend"):
+        bpy.ops.wm.save_as_mainfile(filepath=str(temp), relative_remap=True, copy=True)
 
 
 def render_sequence(recipe, out_root, log=print, frames=None, setup=True, threads=None, on_frame=None):
     """Render ``recipe`` into ``out_root/renders/<name>/``; returns that folder.
 
-    ``frames`` (first, last) renders a part of the sequence (default: all); ``setup`` writes the
-    sequence's own files (metadata.json, meshes.npz, scene.blend, drones.blend) too: one unit of a
-    sequence does. ``threads`` caps Cycles' CPU threads; ``on_frame(frame, seconds)`` follows progress.
+    ``frames`` (frame numbers) renders a part of the sequence (default: all); ``setup`` writes the
+    sequence's own files (metadata.json, meshes.npz, scene.blend, drones.blend) too: the unit rendering
+    frame 1 does. ``threads`` caps Cycles' CPU threads; ``on_frame(frame, seconds)`` follows progress.
     """
     out_root = Path(out_root)
     render_dir = out_root / "renders" / recipe["name"]
@@ -168,8 +172,7 @@ def render_sequence(recipe, out_root, log=print, frames=None, setup=True, thread
             f"on the {render.device_name(scene)}")
         if setup:
             _write_setup(scene, recipe, render_dir, views, drones)
-        first, last = frames or (1, recipe["frames"])
-        render.render_frames(scene, views, render_dir, range(first, last + 1), log,
+        render.render_frames(scene, views, render_dir, frames or range(1, recipe["frames"] + 1), log,
                              final=recipe["render"]["final"]["enabled"],
                              supersample=recipe["ground_truth"]["supersample"], on_frame=on_frame)
     return render_dir

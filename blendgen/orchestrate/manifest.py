@@ -1,12 +1,13 @@
-"""The dataset's manifest, ``DIR/manifest.jsonl``: one JSON line per finished unit of work.
+"""The dataset's manifest, ``DIR/manifest.jsonl``: one JSON line per finished piece of work.
 
-A unit is a sequence's render (or a frame range of it), a sequence's export, or the dataset-wide
-annotations (COCO, YOLO; sequence ``*``). Its line records what made it (the recipe's hash, the
-blendgen and Blender versions; for the annotations, the exported sequences they cover) and what it wrote
-(every file, relative to DIR, with its size). A unit is done when its line is there, made the same way,
-and every file it lists is there with that size: that is what a rerun skips. Lines are only ever
-appended, by the one process that runs the batch, and flushed to disk one by one; a line cut short by a
-crash is ignored. A ``reset`` line forgets a sequence's earlier lines (``--overwrite``).
+A piece is a rendered frame of a sequence (``"frame": N``; frame 1 with the sequence's own files), a
+sequence's export, or the dataset-wide annotations (COCO, YOLO; sequence ``*``). Its line records what
+made it (the recipe's hash, the blendgen and Blender versions; for the annotations, the exported
+sequences they cover) and what it wrote (every file, relative to DIR, with its size). A piece is done
+when its line is there, made the same way, and every file it lists is there with that size: that is
+what a rerun skips. Lines are only ever appended, by the one process that runs the batch, and flushed
+to disk one by one, a frame's as soon as its worker reports it; a line cut short by a crash is ignored.
+A ``reset`` line forgets a sequence's earlier lines (``--overwrite``).
 """
 
 from __future__ import annotations
@@ -38,7 +39,8 @@ def file_sizes(root: Path, paths) -> dict[str, int]:
 @dataclass
 class Manifest:
     root: Path
-    entries: dict[tuple, dict] = field(default_factory=dict)  # unit key -> its latest line
+    entries: dict[tuple, dict] = field(default_factory=dict)  # key -> its latest line
+    origins: dict[str, dict] = field(default_factory=dict)  # sequence -> how its latest line was made
 
     @classmethod
     def load(cls, root: str | os.PathLike) -> "Manifest":
@@ -55,13 +57,18 @@ class Manifest:
 
     @staticmethod
     def key(entry: dict) -> tuple:
-        return entry["kind"], entry["sequence"], *entry.get("frames", ())
+        """("frame", sequence, N), ("export", sequence) or ANNOTATIONS."""
+        return entry["kind"], entry["sequence"], *([entry["frame"]] if "frame" in entry else [])
 
     def _apply(self, entry: dict) -> None:
+        sequence = entry["sequence"]
         if entry["kind"] == "reset":
-            self.entries = {k: e for k, e in self.entries.items() if e["sequence"] != entry["sequence"]}
+            self.entries = {k: e for k, e in self.entries.items() if e["sequence"] != sequence}
+            self.origins.pop(sequence, None)
         else:
             self.entries[self.key(entry)] = entry
+            if all(k in entry for k in ORIGIN):
+                self.origins[sequence] = {k: entry[k] for k in ORIGIN}
 
     def record(self, entry: dict) -> None:
         """Append ``entry`` (a finished unit, or a reset) and flush it to disk."""
@@ -73,18 +80,15 @@ class Manifest:
         self._apply(entry)
 
     def sequence_origin(self, sequence: str) -> dict | None:
-        """How the sequence's recorded units were made ({recipe, blendgen, blender}), or None."""
-        for entry in self.entries.values():
-            if entry["sequence"] == sequence:
-                return {k: entry[k] for k in ORIGIN}
-        return None
+        """How the sequence's recorded work was made ({recipe, blendgen, blender}), or None."""
+        return self.origins.get(sequence)
 
     def exported(self) -> dict[str, str]:
         """{sequence: recipe hash} of the recorded exports."""
         return {e["sequence"]: e["recipe"] for e in self.entries.values() if e["kind"] == "export"}
 
     def done(self, key: tuple, made: dict) -> bool:
-        """Whether unit ``key`` is finished, made as ``made`` says (fields of its line), with all its files
+        """Whether ``key`` is finished, made as ``made`` says (fields of its line), with all its files
         in place."""
         entry = self.entries.get(key)
         if entry is None or any(entry.get(k) != v for k, v in made.items()):

@@ -33,6 +33,7 @@ def gpu_count() -> int:
 
 class LocalPool:
     def __init__(self, workers: int, gpus: int):
+        self.workers = workers  # render units at a time
         self.slots = list(range(workers))  # free render slots
         self.gpus = gpus
         # Cycles' CPU threads per render unit: the cores shared out (None: all of them)
@@ -112,6 +113,8 @@ class RayPool:
         self.export_task = remote.options(num_cpus=1, num_gpus=0, max_retries=0)
         self.queue = Queue()
         self.threads = cpus_per_unit
+        resources = ray.cluster_resources()  # render units at a time, when the cluster has room for nothing else
+        self.workers = max(1, int(resources.get("GPU", 0) if gpu else resources.get("CPU", 0) // cpus_per_unit))
         self.refs: dict = {}  # ObjectRef -> unit
         self.units: dict = {}  # unit key -> unit
 

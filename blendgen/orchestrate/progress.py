@@ -31,7 +31,7 @@ def clock(seconds: float) -> str:
 
 class Progress:
     """``work``: the frames of each unit to run (a Unit: kind, name). A unit is done when all its frames
-    are; ``restart`` (a retry) and ``fail`` take back what a unit had counted."""
+    are; ``restart`` (a retried export) and ``fail`` take back what a unit had counted."""
 
     def __init__(self, work: dict, stream=None):
         self.stream = stream or sys.stderr

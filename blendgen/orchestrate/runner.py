@@ -1,11 +1,13 @@
-"""Run validated recipes into a dataset root: plan the units, skip the finished ones (the manifest), run
-the rest on a pool, export each sequence as soon as its renders are done, then write the dataset-wide
+"""Run validated recipes into a dataset root: find the frames still to render (the manifest, and complete
+frames on disk that it does not list yet), cut them into units for the pool's workers, record each frame
+as it is rendered, export each sequence as soon as its renders are done, then write the dataset-wide
 annotations; stop cleanly on SIGINT/SIGTERM."""
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import time
 from dataclasses import dataclass
@@ -14,12 +16,13 @@ from pathlib import Path
 from blendgen import __version__, bpy_version
 from blendgen.atomic import confine, file_in_the_way, remove, remove_temporaries
 from blendgen.errors import UserError
+from blendgen.formats.integrity import IncompleteFile, check_complete
 from blendgen.export.dataset import write_annotations
 from blendgen.export.sequence import remove_sequence_export, sequence_files
 from blendgen.orchestrate.manifest import ANNOTATIONS, Manifest, file_sizes, recipe_hash
 from blendgen.orchestrate.pools import LocalPool, RayPool, gpu_count
 from blendgen.orchestrate.progress import Progress, RunLog
-from blendgen.orchestrate.units import Unit, render_outputs, render_units
+from blendgen.orchestrate.units import Unit, frame_outputs, render_units
 from blendgen.orchestrate.worker import UNWRITABLE
 
 INTERRUPTED = {signal.SIGINT: 130, signal.SIGTERM: 143}  # the shell's exit status for each
@@ -29,7 +32,7 @@ INTERRUPTED = {signal.SIGINT: 130, signal.SIGTERM: 143}  # the shell's exit stat
 class Options:
     workers: int | None = None  # local render processes; default: one per GPU (GPU recipes), else 1
     cluster: str | None = None  # None: local; "ray", "auto", "ray://host:port" or a Ray address
-    chunk: int | None = None  # frames per render unit; default: whole sequences
+    chunk: int | None = None  # frames per render unit; default: whole sequences, cut to keep every worker busy
     retries: int = 2  # extra attempts for a unit that crashes
     overwrite: bool = False  # re-render sequences made from another recipe (or blendgen/Blender version)
     export: bool = True
@@ -55,6 +58,8 @@ class Run:
         self.progress_stream = progress_stream
         self.stop_status = 0
         self.failed: list[str] = []
+        self.trusted: set[str] = set()  # sequences whose files on disk were made as this run makes them
+        self.named_logs: set[str] = set()  # the unit logs that failure messages name
 
     def made(self, sequence: str) -> dict:
         return {"recipe": recipe_hash(self.recipes[sequence]), **self.versions}
@@ -68,6 +73,8 @@ class Run:
             if earlier is None and metadata.is_file():  # rendered without a manifest line
                 earlier = {**self.made(name), "recipe": recipe_hash(json.loads(metadata.read_text())["recipe"])}
             if earlier is None or earlier == self.made(name):
+                if earlier is not None:
+                    self.trusted.add(name)
                 continue
             if not self.options.overwrite:
                 what = "a different recipe" if earlier["recipe"] != self.made(name)["recipe"] else \
@@ -78,34 +85,62 @@ class Run:
             remove_sequence_export(self.root, name)
             self.manifest.record({"kind": "reset", "sequence": name})
 
-    def plan(self) -> list[Unit]:
-        units = []
-        for name, recipe in self.recipes.items():
-            made = self.made(name)
-            todo = [u for u in render_units(recipe, self.options.chunk) if not self.manifest.done(u.key, made)]
-            export = Unit("export", name)
-            units += todo
-            if self.options.export and (todo or not self.manifest.done(export.key, made)):
-                units.append(export)
-        return units
+    def record_frame(self, sequence: str, frame: int, check: bool = False) -> bool:
+        """Record a rendered frame if all its files are there (``check``: and whole); returns whether it is
+        recorded."""
+        files = frame_outputs(self.root, self.recipes[sequence], frame)
+        try:
+            for path in files if check else ():
+                if path.suffix in (".exr", ".png"):  # the others are written whole or not at all
+                    check_complete(path)
+            sizes = file_sizes(self.root, files)
+        except (OSError, IncompleteFile):
+            return False
+        self.manifest.record({"kind": "frame", "sequence": sequence, "frame": frame, **self.made(sequence),
+                              "files": sizes})
+        return True
+
+    def frame_done(self, sequence: str, frame: int) -> bool:
+        """Whether a frame is rendered: recorded, or complete on disk (made as this run makes it: its worker
+        was stopped before it was recorded), which records it now."""
+        return self.manifest.done(("frame", sequence, frame), self.made(sequence)) or \
+            sequence in self.trusted and self.record_frame(sequence, frame, check=True)
+
+    def missing(self) -> dict[str, list[int]]:
+        """{sequence: its frames still to render}."""
+        return {name: [f for f in range(1, recipe["frames"] + 1) if not self.frame_done(name, f)]
+                for name, recipe in self.recipes.items()}
+
+    def exports(self, missing: dict[str, list[int]]) -> list[Unit]:
+        if not self.options.export:
+            return []
+        return [Unit("export", name) for name in self.recipes
+                if missing[name] or not self.manifest.done(("export", name), self.made(name))]
 
     def spec(self, unit: Unit, threads: int | None) -> dict:
         log = None if self.options.verbose else str(self.root / "logs" / f"{unit.stem}.log")
         if unit.kind == "export":
             return {"kind": "export", "root": str(self.root), "sequence": unit.sequence, "log": log}
-        return {"kind": "render", "root": str(self.root), "recipe": self.recipes[unit.sequence],
-                "frames": [unit.first, unit.last], "threads": threads, "blender": self.versions["blender"], "log": log}
+        frames = [f for f in range(unit.first, unit.last + 1) if not self.frame_done(unit.sequence, f)]  # a retry:
+        return {"kind": "render", "root": str(self.root), "recipe": self.recipes[unit.sequence],  # those left
+                "frames": frames, "threads": threads, "blender": self.versions["blender"], "log": log}
 
-    def outputs(self, unit: Unit) -> list[Path]:
+    def unseen(self, unit: Unit) -> list[Path]:
+        """The files of a unit that ended well that this machine does not see (a render's frames are all
+        recorded by now, those not reported yet included); an empty export is unseen."""
         if unit.kind == "export":
-            return sequence_files(self.root, unit.sequence)
-        return render_outputs(self.root, self.recipes[unit.sequence], unit)
+            expected = sequence_files(self.root, unit.sequence)
+            return [p for p in expected if not p.is_file()] if expected else [self.root / "training"]
+        for frame in range(unit.first, unit.last + 1):
+            if not self.frame_done(unit.sequence, frame) and not self.record_frame(unit.sequence, frame):
+                return [p for p in frame_outputs(self.root, self.recipes[unit.sequence], frame) if not p.is_file()]
+        return []
 
-    def cleanup(self, unit: Unit) -> None:
-        """Remove what a killed or crashed unit left half-written."""
-        remove_temporaries(self.root / "renders" / unit.sequence)
-        if unit.kind == "export":
-            remove_sequence_export(self.root, unit.sequence)
+    def remove_temporaries(self, sequence: str) -> None:
+        """Delete what killed or crashed writers left half-written in a sequence's renders, once no unit
+        writes there (a unit's temporary files are not told apart from another's)."""
+        if not any(u.kind == "render" and u.sequence == sequence for u in self.running):
+            remove_temporaries(self.root / "renders" / sequence)
 
     def pool(self):
         gpu = any(r["render"]["device"] == "gpu" for r in self.recipes.values())
@@ -119,20 +154,25 @@ class Run:
 
     def execute(self) -> int:
         self.check_origins()
-        units = self.plan()
-        renders = [u for u in units if u.kind == "render"]
-        self.waiting = {name: {u for u in renders if u.sequence == name} for name in self.recipes}
-        self.pending = [u for u in units if u.kind == "render" or not self.waiting[u.sequence]]
-        self.blocked = [u for u in units if u not in self.pending]  # exports whose renders are still to come
+        missing = self.missing()
+        exports = self.exports(missing)
         self.attempts, self.started, self.devices, self.running = {}, {}, {}, set()
-        frames = {u: u.frames if u.kind == "render" else self.recipes[u.sequence]["frames"] for u in units}
-        self.progress = Progress(frames, self.progress_stream)
-        if not units:
-            self.progress.message(f"blendgen: {self.root}: every unit is done already")
+        self.progress = Progress({}, self.progress_stream)
         previous = {s: signal.signal(s, self._interrupt) for s in INTERRUPTED}
         pool = None
         try:
-            pool = self.pool()
+            if exports or any(missing.values()):
+                pool = self.pool()
+            units = render_units({n: f for n, f in missing.items() if f}, self.options.chunk,
+                                 pool.workers if pool else 1) + exports
+            self.waiting = {name: {u for u in units if u.kind == "render" and u.sequence == name}
+                            for name in self.recipes}
+            self.pending = [u for u in units if u.kind == "render" or not self.waiting[u.sequence]]
+            self.blocked = [u for u in units if u not in self.pending]  # exports whose renders are still to come
+            frames = {u: u.frames if u.kind == "render" else self.recipes[u.sequence]["frames"] for u in units}
+            self.progress = Progress(frames, self.progress_stream)
+            if not units:
+                self.progress.message(f"blendgen: {self.root}: every unit is done already")
             while (self.pending or self.running) and not self.stop_status:
                 self.start_ready(pool)
                 item = pool.next_event(timeout=0.2)
@@ -141,7 +181,8 @@ class Run:
         finally:
             if pool is not None and (self.stop_status or self.running):
                 pool.stop()
-            for unit in self.running:
+            for unit in list(self.running):
+                self.running.discard(unit)
                 self.cleanup(unit)
                 self.log.write(unit, "killed")
             for s, handler in previous.items():
@@ -151,7 +192,7 @@ class Run:
             self.progress.close()
         if self.stop_status:
             return self.stop_status
-        if self.options.export:
+        if self.options.export and not self.nothing_made():
             self.annotate()
         return 1 if self.failed else 0
 
@@ -161,7 +202,7 @@ class Run:
                 self.pending.remove(unit)
                 self.attempts[unit] = self.attempts.get(unit, 0) + 1
                 if unit.kind == "render":  # what a killed attempt left (an export clears its own files first)
-                    self.cleanup(unit)
+                    self.remove_temporaries(unit.sequence)
                 self.started[unit] = time.monotonic()
                 self.running.add(unit)
                 pool.start(unit, self.spec(unit, pool.threads))
@@ -171,6 +212,8 @@ class Run:
         if kind == "start":
             self.log.write(unit, "start", host=event["host"], pid=event["pid"], attempt=self.attempts[unit])
         elif kind == "frame":
+            if unit.kind == "render":  # recorded first: a frame shown as rendered is never rendered again
+                self.record_frame(unit.sequence, event["frame"])
             progress.frame(unit, event["frame"], event["seconds"])
         elif kind == "done":
             self.devices[unit] = event["device"]
@@ -179,6 +222,7 @@ class Run:
             progress.message(f"{event['message']} ({unit.name})")
         elif kind == "error":
             progress.message(f"blendgen: error: {unit.name}: {event['message']}")
+            self.named_logs.update([event["log"]] if event.get("log") else [])
             self.log.write(unit, "error", message=event["message"])
         elif kind == "exit":
             self.running.discard(unit)
@@ -192,6 +236,10 @@ class Run:
                         self.blocked.remove(export)
                         self.pending.insert(0, export)  # exports overlap the other sequences' renders
 
+    def nothing_made(self) -> bool:
+        """Whether the manifest records nothing at all: every unit failed on a fresh root."""
+        return not self.manifest.entries
+
     def annotate(self) -> None:
         """The dataset-wide COCO, YOLO and torchvision files, unless those on disk cover the exported sequences
         already."""
@@ -204,23 +252,30 @@ class Run:
         self.manifest.record({"kind": ANNOTATIONS[0], "sequence": ANNOTATIONS[1], **covers,
                               "files": file_sizes(self.root, files)})
 
+    def cleanup(self, unit: Unit) -> None:
+        """Remove what a killed or failed unit left half-written."""
+        self.remove_temporaries(unit.sequence)
+        if unit.kind == "export":
+            remove_sequence_export(self.root, unit.sequence)
+
     def finish(self, unit: Unit, event: dict, seconds: float) -> str:
         """Record a unit that exited: "done", "retry" or "failed"."""
         attempt, progress = self.attempts[unit], self.progress
         status, log_path = event["status"], self.root / "logs" / f"{unit.stem}.log"
         if status == 0:
-            expected = self.outputs(unit)
-            missing = [p for p in expected if not p.is_file()]
-            if expected and not missing:
-                self.manifest.record({"kind": unit.kind, "sequence": unit.sequence,
-                                      **({"frames": [unit.first, unit.last]} if unit.kind == "render" else {}),
-                                      **self.made(unit.sequence), "files": file_sizes(self.root, expected)})
+            unseen = self.unseen(unit)
+            if not unseen:
+                if unit.kind == "export":
+                    self.manifest.record({"kind": "export", "sequence": unit.sequence, **self.made(unit.sequence),
+                                          "files": file_sizes(self.root, sequence_files(self.root, unit.sequence))})
+                else:
+                    self.remove_temporaries(unit.sequence)  # an earlier attempt's, once its sequence is quiet
                 self.log.write(unit, "end", seconds=seconds, attempt=attempt)
                 progress.message(f"{unit.name}: done in {seconds:.1f} s on the {self.devices.get(unit)}")
                 return "done"
             progress.message(f"blendgen: error: {unit.name} finished, but its files are not visible from this "
-                             f"machine (e.g. {missing[0] if missing else 'none at all'}): the output root must be "
-                             "on a file system that every node shares")
+                             f"machine (e.g. {unseen[0]}): the output root must be on a file system that every "
+                             "node shares")
         retry = status not in (0, 2, UNWRITABLE) and attempt <= self.options.retries  # 2: bad input
         self.log.write(unit, "retry" if retry else "fail", status=status, seconds=seconds, attempt=attempt,
                        log=str(log_path), **({"error": event["error"]} if "error" in event else {}))
@@ -232,9 +287,12 @@ class Run:
         if retry:
             progress.message(f"blendgen: {unit.name} exited with status {status}; attempt {attempt + 1} "
                              f"(log: {log_path})")
-            progress.restart(unit)
+            if unit.kind == "export":  # it exports every frame again; a render, only those not recorded yet
+                progress.restart(unit)
             return "retry"
-        progress.message(f"blendgen: {unit.name} failed (exit status {status}); log: {log_path}")
+        if status != 2:  # bad input was reported in one line already
+            progress.message(f"blendgen: {unit.name} failed (exit status {status}); log: {log_path}")
+            self.named_logs.add(str(log_path))
         progress.fail(unit)
         self.failed.append(unit.name)
         return "failed"
@@ -259,6 +317,22 @@ def run(recipes: list[dict], root, options: Options | None = None, progress_stre
     """Render (and export) ``recipes`` into ``root``; returns the exit status: 0, 1 (a unit failed),
     130/143 (interrupted). Bad input raises UserError before anything runs; nothing is written
     outside ``root``."""
+    root = Path(root)
+    fresh = next((p for p in [*root.parents][::-1] + [root] if not p.exists()), None)  # the first folder made
     root = output_root(root)
     with confine(root):
-        return Run(recipes, root, options or Options(), progress_stream).execute()
+        job = Run(recipes, root, options or Options(), progress_stream)
+        status = job.execute()
+        if fresh is not None and status == 1 and job.nothing_made():
+            _leave_only(root, fresh, job.named_logs)
+    return status
+
+
+def _leave_only(root: Path, fresh: Path, logs: set[str]) -> None:
+    """Remove what a run that made nothing wrote into the folders it created, but the logs it named."""
+    if not logs:
+        shutil.rmtree(fresh)
+        return
+    for path in sorted(root.rglob("*"), reverse=True):  # a folder's files before the folder
+        if str(path) not in logs and not (path.is_dir() and any(path.iterdir())):
+            remove(path)

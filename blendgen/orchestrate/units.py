@@ -1,8 +1,12 @@
-"""Units of work: a sequence's render (all of it, or a range of its frames) or a sequence's export.
+"""Units of work: a range of a sequence's frames to render, or a sequence's export.
 
 Units are independent: each runs in its own process (a Blender for a render), and what it writes is
-complete or absent (every file is written atomically). The render unit holding frame 1 also writes
-the sequence's own files (metadata, meshes, scene.blend); a sequence's export waits for all its renders.
+complete or absent (every file is written atomically). A frame is the unit of resume: its files (frame
+1's include the sequence's own files, metadata and .blend, which the unit rendering frame 1 writes
+first) are recorded in the manifest as soon as it is rendered. The render units cover the frames still
+missing: one unit per stretch of consecutive missing frames, cut into ``--chunk`` frames, or, when
+there are fewer stretches than workers, into as many even pieces as keep every worker busy. A
+sequence's export waits for all its renders.
 """
 
 from __future__ import annotations
@@ -40,17 +44,32 @@ class Unit:
         return self.last - self.first + 1 if self.kind == "render" else 0
 
 
-def render_units(recipe: dict, chunk: int | None) -> list[Unit]:
-    """The render units of one sequence: ``chunk`` frames each (default: the whole sequence)."""
-    n = recipe["frames"]
-    size = chunk or n
-    return [Unit("render", recipe["name"], first, min(first + size - 1, n)) for first in range(1, n + 1, size)]
+def stretches(frames) -> list[tuple[int, int]]:
+    """(first, last) of each run of consecutive numbers in the sorted ``frames``."""
+    runs: list[list[int]] = []
+    for frame in frames:
+        if runs and frame == runs[-1][1] + 1:
+            runs[-1][1] = frame
+        else:
+            runs.append([frame, frame])
+    return [(first, last) for first, last in runs]
 
 
-def render_outputs(root: Path, recipe: dict, unit: Unit) -> list[Path]:
-    """The files a render unit writes."""
-    folder = Path(root) / "renders" / recipe["name"]
-    names = setup_files(recipe) if unit.first == 1 else []
-    for frame in range(unit.first, unit.last + 1):
-        names += frame_files(recipe, frame)
-    return [folder / name for name in names]
+def render_units(missing: dict[str, list[int]], chunk: int | None, workers: int) -> list[Unit]:
+    """The render units over ``missing`` ({sequence: its sorted frames to render}): pieces of ``chunk``
+    frames, or by default whole stretches, cut evenly when there are fewer stretches than ``workers``."""
+    runs = [(name, first, last) for name, frames in missing.items() for first, last in stretches(frames)]
+    size = chunk
+    if size is None and 0 < len(runs) < workers:
+        size = -(-sum(last - first + 1 for _, first, last in runs) // workers)
+    units = []
+    for name, first, last in runs:
+        step = size or last - first + 1
+        units += [Unit("render", name, a, min(a + step - 1, last)) for a in range(first, last + 1, step)]
+    return units
+
+
+def frame_outputs(root: Path, recipe: dict, frame: int) -> list[Path]:
+    """The files rendering ``frame`` writes (frame 1: the sequence's own files too)."""
+    names = (setup_files(recipe) if frame == 1 else []) + frame_files(recipe, frame)
+    return [Path(root) / "renders" / recipe["name"] / name for name in names]

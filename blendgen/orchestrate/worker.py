@@ -9,6 +9,10 @@ spec (JSON) on stdin, runs it, and reports on stdout, one JSON event per line:
                                                           exit status 3: the output cannot be written, e.g.
                                                           a full disk: the whole run must stop)
 
+Bad input is a UserError, or an exception that blendgen's own code raises (the same input fails the same
+way again: input that validation should have refused); its one line names the recipe key it came from
+when blendgen.errors.recipe_key knows it, and its traceback stays in the log.
+
 Everything else the process prints, Blender's chatter included, goes to the unit's log file (or to
 stderr with ``verbose``). A crash (exit status 1, or a signal) leaves its traceback in that log.
 The parent starts it with ``start``: in a session of its own, so that a Ctrl-C on the terminal reaches
@@ -81,10 +85,20 @@ def _run(spec: dict, emit) -> str:
     if here != spec["blender"]:
         raise UserError(f"{socket.gethostname()}: Blender {here} here, {spec['blender']} where the batch "
                         "started: every node needs the same bpy")
-    first, last = spec["frames"]
-    render_sequence(spec["recipe"], spec["root"], frames=(first, last), setup=first == 1, threads=spec["threads"],
+    frames = spec["frames"]
+    render_sequence(spec["recipe"], spec["root"], frames=frames, setup=1 in frames, threads=spec["threads"],
                     on_frame=on_frame)
     return device_name(bpy.context.scene)
+
+
+def _own_fault(error: Exception) -> str | None:
+    """Where blendgen's own code raised ``error`` (path:line), or None where something else did."""
+    package = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    innermost = traceback.extract_tb(error.__traceback__)[-1]
+    path = os.path.abspath(innermost.filename)
+    if isinstance(error, MemoryError) or not path.startswith(package + os.sep):
+        return None
+    return f"{os.path.relpath(path, os.path.dirname(package))}:{innermost.lineno}"
 
 
 def main() -> int:
@@ -121,9 +135,16 @@ def main() -> int:
             return 1
         emit("error", message=f"{error.filename}: {error.strerror}" if error.filename else str(error))
         return UNWRITABLE
-    except Exception:
+    except Exception as error:
         traceback.print_exc()
-        return 1
+        where = _own_fault(error)
+        if where is None:
+            return 1
+        key = f"{error.recipe_key}: " if hasattr(error, "recipe_key") else ""
+        reason = (str(error).strip().splitlines() or [""])[0]
+        emit("error", message=f"{key}{type(error).__name__}: {reason} ({where}: validation let this recipe through, "
+             f"a bug to report; traceback in {spec.get('log') or 'the output above'})", log=spec.get("log"))
+        return 2
     emit("done", device=device)
     return 0
 

@@ -71,8 +71,9 @@ def _num(x) -> str:
     return f"{x:g}" if isinstance(x, float) else str(x)
 
 
-# Every number lies in [-LIMIT, LIMIT] unless its spec says otherwise: Blender (float32) and every
-# geometric computation stay well away from overflow, and no range check can be skipped.
+# Every number lies in [-LIMIT, LIMIT] unless its spec says otherwise, and is 0 or at least 1 / LIMIT in
+# size: Blender (float32) and every geometric computation (the flight dynamics divide by fps, speeds,
+# radii, rates) stay well away from overflow and from subnormals, and no range check can be skipped.
 LIMIT = 1e6
 
 
@@ -141,6 +142,8 @@ class Num(Spec):
             raise ctx.expected(path, f"a finite {self.noun[2:]}", value)
         if value < self.lo or (self.lo_open and value == self.lo) or value > self.hi:
             raise ctx.expected(path, self.expected(), value)
+        if value and abs(value) < 1 / LIMIT:
+            raise ctx.expected(path, f"{self.expected()}, 0 or at least {_num(1 / LIMIT)} in size", value)
         return self.convert(value)
 
     convert = staticmethod(float)  # resolved numbers are floats (integers stay ints)
