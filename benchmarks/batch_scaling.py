@@ -1,18 +1,25 @@
 """Batch throughput: wall time of a small batch with 1 and 2 local workers and on a local Ray, and what a
 resumed run spends on already-finished units; as ratios. With GPUs: throughput per GPU, 1 GPU vs all.
 
-The batch is ``--count`` sequences of the demo's field scene with one or two drones (``--frames``
-frames at ``--resolution``, ``--samples`` samples), rendered and exported by ``blendgen batch`` as a user
-runs it (a fresh output root per configuration). The resumed run is the same command again on a
-finished root: it checks the manifest and every file, renders nothing, and rewrites the dataset-wide
-annotations. Target: a resumed run costs < 2 % of the full run.
+The batch is ``--count`` sequences of the demo's field scene with two drones (``--frames`` frames at
+``--resolution``, ``--samples`` samples), rendered and exported by ``blendgen batch`` as a user runs it
+(a fresh output root per configuration). The resumed run is the same command again on a finished root:
+it checks the manifest and every file, renders nothing, and rewrites the dataset-wide annotations.
+Target: a resumed run costs < 2 % of the full run.
 
-    .venv/bin/python benchmarks/batch_scaling.py [--count 4] [--frames 6] [--resolution 160x120] [--samples 16]
+One long sequence (``--long`` frames, one worker): the resume after a SIGKILL at 90 % of its frames, as
+a share of the whole run (target <= 15 % for 20 frames: it renders the frames left, and exports the
+sequence); and its speed-up on several workers (one per GPU, or 2 on the CPU), which cut it in pieces.
+Last, the manifest of a 100000-frame batch: its size and how long it takes to read.
+
+    .venv/bin/python benchmarks/batch_scaling.py [--count 4] [--frames 6] [--long 20] [--resolution 160x120] [--samples 16]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import re
 import subprocess
 import sys
 import tempfile
@@ -24,6 +31,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from blendgen.orchestrate.manifest import Manifest  # noqa: E402
 from blendgen.orchestrate.pools import gpu_count  # noqa: E402
 
 
@@ -49,10 +57,40 @@ def timed(args: list[str]) -> float:
     return time.perf_counter() - tic
 
 
+def killed_after(args: list[str], frames: int) -> None:
+    """Run blendgen and SIGKILL it once it has reported ``frames`` rendered frames."""
+    process = subprocess.Popen([sys.executable, "-m", "blendgen", *args], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE, text=True)
+    seen = 0
+    for line in process.stderr:
+        seen += bool(re.match(r"render \S+ \d+-\d+: frame \d+ in ", line))
+        if seen >= frames:
+            process.kill()
+            break
+    process.wait()
+    time.sleep(1)  # its workers die with it
+
+
+def manifest_cost(folder: Path, frames: int = 100_000) -> tuple[float, float]:
+    """(MB, seconds to load) of the manifest of ``frames`` stereo frames (1000 sequences)."""
+    folder.mkdir()
+    entry = {"blender": "5.3.1", "blendgen": "0.1.0", "kind": "frame", "recipe": "0" * 20}
+    with open(folder / "manifest.jsonl", "w") as handle:
+        for k in range(frames):
+            name, frame = f"bench_{k // 100:03d}", k % 100 + 1
+            files = {f"renders/{name}/{view}/frame_{frame:04d}.{ext}": 40000 for view in ("left", "right")
+                     for ext in ("exr", "png")}
+            handle.write(json.dumps({**entry, "sequence": name, "frame": frame, "files": files}) + "\n")
+    tic = time.perf_counter()
+    Manifest.load(folder)
+    return (folder / "manifest.jsonl").stat().st_size / 1e6, time.perf_counter() - tic
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=4)
     parser.add_argument("--frames", type=int, default=6)
+    parser.add_argument("--long", type=int, default=20, help="frames of the long sequence")
     parser.add_argument("--resolution", default="160x120")
     parser.add_argument("--samples", type=int, default=16)
     args = parser.parse_args()
@@ -74,6 +112,19 @@ def main() -> int:
         print(f"  2 workers     {frames / two:6.2f} frames/s   {one / two:.2f} x the speed of 1 worker")
         print(f"  Ray (local)   {frames / ray:6.2f} frames/s   {one / ray:.2f} x the speed of 1 local worker")
         print(f"  resumed run on the finished root: {resumed / one:.2%} of the full run (target < 2 %)")
+
+        def long(out, *extra):
+            return ["batch", str(recipe), "--count", "1", "--frames", str(args.long), "-o", str(work / out), *extra]
+
+        whole = timed(long("long", "--workers", "1"))
+        killed_after(long("killed", "--workers", "1"), round(0.9 * args.long))
+        resume = timed(long("killed", "--workers", "1"))
+        spread = timed(long("spread", "--workers", "2"))
+        print(f"1 sequence x {args.long} frames, 1 worker: {args.long / whole:.2f} frames/s; the resume after a kill "
+              f"at 90 % costs {resume / whole:.1%} of the whole run (target <= 15 %); on 2 workers "
+              f"{whole / spread:.2f} x the speed of 1")
+        size, seconds = manifest_cost(work / "manifest")
+        print(f"manifest of 100000 stereo frames: {size:.0f} MB, read in {seconds:.2f} s")
         gpus = gpu_count()
         if gpus:
             recipe = batch_recipe(work, args.frames, resolution, args.samples, "gpu")
@@ -81,7 +132,10 @@ def main() -> int:
             every = batch("gpus", "--workers", str(gpus))
             print(f"GPU: 1 GPU {frames / single:.2f} frames/s; {gpus} GPUs {frames / every:.2f} frames/s "
                   f"({frames / every / gpus:.2f} per GPU, scaling {single / every:.2f} x on {gpus})")
-    return 0 if resumed / one < 0.02 else 1
+            single = timed(long("gpu_long1", "--workers", "1"))
+            every = timed(long("gpu_long", "--workers", str(gpus)))
+            print(f"GPU: 1 sequence x {args.long} frames on {gpus} GPUs: {single / every:.2f} x the speed of 1 GPU")
+    return 0 if resumed / one < 0.02 and resume / whole <= 0.15 else 1
 
 
 if __name__ == "__main__":

@@ -2,8 +2,8 @@
 cases) through ``blendgen validate``/``render``/``batch`` in this process, each checked for a clean end
 (exit 0, or exit 2 with one ``blendgen: error:`` line), no file created, and a time limit. Then the
 extremes (tests/hostile.py ``extreme_cases``: tiny, huge, subnormal and the boundary values of every
-number that feeds the flight dynamics): each must be refused in one line, or render (3 frames at
-32x24, in this process as a worker does) without an error and with finite poses in its metadata.
+number that feeds the flight dynamics), first: each must be refused in one line, or render (3 frames
+at 32x24, in this process as a worker does) without an error and with finite poses in its metadata.
 Prints a summary and the first problems; exits 1 if there are any.
 
     .venv/bin/python benchmarks/fuzz_recipes.py [--count 5000] [--seed 1] [--no-extremes]
@@ -50,8 +50,9 @@ def render_extremes(work: Path, problems: list[str]) -> tuple[int, int]:
             text = (render_dir / "metadata.json").read_text()
             assert "NaN" not in text and "Infinity" not in text, "non-finite values in the metadata"
             rendered += 1
-        except (AssertionError, Timeout, Exception) as e:
+        except Exception as e:  # an assertion, a timeout, or the render's own exception
             problems.append(f"{name}: {type(e).__name__}: {str(e)[:300]}")
+            print(problems[-1], flush=True)
     return refused, rendered
 
 
@@ -64,6 +65,12 @@ def main() -> int:
     outcomes, problems, slowest = Counter(), [], (0.0, "")
     tic = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="blendgen-fuzz-") as work:
+        if not args.no_extremes:  # first: a deep-nesting case cut short by its time limit can leave Python's
+            before = len(problems)  # recursion count off, and a render would then stop with RecursionError
+            refused, rendered = render_extremes(Path(work), problems)
+            print(f"extremes in {time.monotonic() - tic:.1f} s: {refused} refused in one line, {rendered} distinct "
+                  f"valid ones rendered, {len(problems) - before} problems", flush=True)
+            tic = time.monotonic()
         cases = [*listed_cases(), *generated_cases(args.count, args.seed)]
         for k, (name, files, argv) in enumerate(cases):
             try:
@@ -78,11 +85,6 @@ def main() -> int:
                 problems.append(f"{name}: {type(e).__name__}: {e}")
         print(f"{len(cases)} cases in {time.monotonic() - tic:.1f} s: {outcomes[2]} refused in one line, "
               f"{outcomes[0]} valid, {len(problems)} problems; slowest {slowest[0]:.3f} s ({slowest[1]})")
-        if not args.no_extremes:
-            tic, before = time.monotonic(), len(problems)
-            refused, rendered = render_extremes(Path(work), problems)
-            print(f"extremes in {time.monotonic() - tic:.1f} s: {refused} refused in one line, {rendered} distinct "
-                  f"valid ones rendered, {len(problems) - before} problems")
     for problem in problems[:20]:
         print("  " + problem)
     return 1 if problems else 0

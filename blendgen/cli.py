@@ -103,7 +103,7 @@ def _add_run_arguments(parser):
     parser.add_argument("--cpus-per-unit", type=_positive, default=1, metavar="N", help="with --cluster: CPUs "
                         "(Cycles threads) each render asks for (default 1)")
     parser.add_argument("--chunk", type=_positive, metavar="N", help="frames per render unit (default: whole "
-                        "sequences)")
+                        "sequences, cut when there are fewer sequences than workers)")
     parser.add_argument("--retries", type=int, default=2, metavar="N", help="attempts after a unit crashes "
                         "(default 2)")
     parser.add_argument("--overwrite", action="store_true",

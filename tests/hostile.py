@@ -205,13 +205,17 @@ DYNAMIC = {
 
 def extreme_cases():
     """``DYNAMIC`` with one number that reaches the flight dynamics (fps, a flyer's flight, attitude,
-    propellers and wing beats) set to each of ``EXTREMES``: each must be refused in one line, or render."""
+    propellers and wing beats) set to each of ``EXTREMES``: each must be refused in one line, or render.
+    A flyer's number goes into a recipe with that flyer alone (quicker to render)."""
     numeric = [p for p in _paths(DYNAMIC) if p and p[0] in ("fps", "frames", "drones", "birds")
                and isinstance(_value(DYNAMIC, p), (int, float)) and not isinstance(_value(DYNAMIC, p), bool)]
     for path in numeric:
         for value in EXTREMES:
-            recipe = copy.deepcopy(DYNAMIC)
-            _edit(recipe, path, lambda t, k: t.__setitem__(k, value))
+            recipe, at = copy.deepcopy(DYNAMIC), path
+            if path[0] in ("drones", "birds"):
+                recipe.update({"drones": [], "birds": [], path[0]: [recipe[path[0]][path[1]]]})
+                at = (path[0], 0, *path[2:])
+            _edit(recipe, at, lambda t, k: t.__setitem__(k, value))
             yield recipe_case(f"extreme {'.'.join(map(str, path))} = {value!r}", recipe)
 
 

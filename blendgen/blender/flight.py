@@ -55,28 +55,41 @@ def path_polyline(path_obj):
     return points
 
 
+def _length(polyline):
+    return float(np.linalg.norm(np.diff(polyline, axis=0), axis=1).sum())
+
+
 def path_length(path_obj):
-    return float(np.linalg.norm(np.diff(path_polyline(path_obj), axis=0), axis=1).sum())
+    return _length(path_polyline(path_obj))
+
+
+def _measured(path_obj):
+    """(length, tolerance) of the evaluated path: Blender's float32 points are each off by up to a float32
+    step at their coordinates, which a long path far from the origin adds up to more than PATH_TOLERANCE."""
+    polyline = path_polyline(path_obj)
+    return _length(polyline), PATH_TOLERANCE + len(polyline) * float(np.spacing(np.float32(np.abs(polyline).max())))
 
 
 def _offset_factors(obj, path_obj, flight, fps, frame_count):
     """{frame: offset factor}: the per-frame ``profile`` (metres along the path), or the start/end
     pair (with ``speed``, the end from the evaluated path length)."""
     if flight["profile"] is not None:
-        length = path_length(path_obj)
-        if max(flight["profile"]) > length + PATH_TOLERANCE:
+        length, tolerance = _measured(path_obj)
+        if max(flight["profile"]) > length + tolerance:
             raise SceneError(f"flight of '{obj.name}': its profile reaches {max(flight['profile']):.3f} m along "
                              f"the path, but the path is {length:.3f} m long")
-        return {frame: min(d / length, 1.0) for frame, d in enumerate(flight["profile"], start=1)}
+        # a path shorter than float32 can tell from a point (a crawl of micrometres) holds its start
+        return {frame: min(d / length, 1.0) if length else 0.0 for frame, d in enumerate(flight["profile"], start=1)}
     start, end = flight["start"], flight["end"]
     if flight["speed"] is not None:
-        length = path_length(path_obj)
-        end = start + flight["speed"] * (frame_count - 1) / fps / length
-        if end > 1.0 + 1e-9:
+        length, tolerance = _measured(path_obj)
+        distance = flight["speed"] * (frame_count - 1) / fps
+        if start * length + distance > length + tolerance:
             raise SceneError(
                 f"flight of '{obj.name}': {flight['speed']} m/s for {(frame_count - 1) / fps:.2f} s needs "
-                f"{(end - start) * length:.2f} m of path from start={start}, but the path is {length:.2f} m long"
+                f"{distance:.2f} m of path from start={start}, but the path is {length:.2f} m long"
             )
+        end = min(start + distance / length, 1.0) if length else start
     return {1: start, frame_count: end}
 
 
