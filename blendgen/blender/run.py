@@ -172,7 +172,7 @@ def render_sequence(recipe, out_root, log=print, frames=None, setup=True, thread
             f"on the {render.device_name(scene)}")
         if setup:
             _write_setup(scene, recipe, render_dir, views, drones)
-        render.render_frames(scene, views, render_dir, frames or range(1, recipe["frames"] + 1), log,
-                             final=recipe["render"]["final"]["enabled"],
+        frames = range(1, recipe["frames"] + 1) if frames is None else frames
+        render.render_frames(scene, views, render_dir, frames, log, final=recipe["render"]["final"]["enabled"],
                              supersample=recipe["ground_truth"]["supersample"], on_frame=on_frame)
     return render_dir
