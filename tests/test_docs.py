@@ -66,8 +66,8 @@ def recipe_with(path: tuple, value, kind) -> dict:
     if kind is not None:
         recipe["scene"] = {"kind": kind, **({"file": "env.blend"} if kind == "blend" else {})}
     parent = recipe
-    for key in path[:-1]:
-        parent = parent.setdefault(key, {}) if isinstance(key, str) else parent[key]
+    for key, below in zip(path[:-1], path[1:]):  # a list item below a key opens as a list of one (scene.trees)
+        parent = parent.setdefault(key, [{}] if isinstance(below, int) else {}) if isinstance(key, str) else parent[key]
     if path[-1] in FLIGHT_SOURCES and value is not None and path[-2] == "flight":
         parent.clear()
     parent[path[-1]] = value

@@ -63,7 +63,9 @@ def test_demo_resolves():
     assert cam["rotation"] is None and cam["clip"] == [0.05, 1000]
     assert r["scene"] == {"kind": "field", "objects": [], "ground_size": 200, "time_of_day": None,
                           "sun_elevation": 40, "sun_azimuth": 135, "sun_strength": 3.0, "sky_strength": 1.0,
-                          "ground_color": [0.18, 0.22, 0.12], "hdri": None, "hdri_strength": 1.0}
+                          "ground_color": [0.18, 0.22, 0.12], "hdri": None, "hdri_strength": 1.0,
+                          "hdri_rotation": 0.0, "hdri_ground": False, "clouds": {"cover": 0.0, "kind": "cumulus"},
+                          "haze": {"visibility": None, "color": [0.78, 0.82, 0.88]}}
     assert r["render"] == {"engine": "cycles", "samples": 8, "device": "cpu", "denoise": False,
                            "persistent_data": True, "view_transform": "Standard", "exposure": 0,
                            "film_transparent": False,
@@ -155,7 +157,7 @@ def test_overrides(tmp_path):
     ("fps: 1e3\n", r"r\.yaml:6: fps: expected a number in \(0, 1000\], got '1e3' \(YAML 1\.1 reads this as text.*"),
     ("resolution: [320, 4]\n", r"r\.yaml:6: resolution\[1\]: expected an integer in \[8, 8192\], got 4"),
     ("scene:\n  sun_elevation: 95\n", r"r\.yaml:7: scene\.sun_elevation: expected a number in \[-90, 90\], got 95"),
-    ("scene: {kind: feild}\n", r"r\.yaml:6: scene\.kind: expected one of 'field', 'urban', 'lab', 'corridor', 'blend', 'empty', got 'feild' \(did you mean 'field'\?\)"),
+    ("scene: {kind: feild}\n", r"r\.yaml:6: scene\.kind: expected one of 'field', 'urban', 'landscape', 'lab', 'corridor', 'blend', 'empty', got 'feild' \(did you mean 'field'\?\)"),
     ("camera:\n  focal_length: 20\n  fov: 50\n",
      r"r\.yaml:8: camera\.fov: expected only one of 'focal_length' and 'fov', got both"),
     ("camera:\n  clip: [5, 1]\n", r"r\.yaml:7: camera\.clip: expected \[near, far\] with near < far, got \[5\.0, 1\.0\]"),

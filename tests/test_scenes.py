@@ -136,7 +136,7 @@ def test_time_of_day_moves_the_sun():
     ({"kind": "field", "width": 3},
      r"scene\.width: unknown key 'width' for kind 'field' \(it belongs to kind 'corridor'\)"),
     ({"kind": "lab", "time_of_day": 3},
-     r"unknown key 'time_of_day' for kind 'lab' \(it belongs to kind 'field' or 'urban'\)"),
+     r"unknown key 'time_of_day' for kind 'lab' \(it belongs to kind 'field' or 'urban' or 'landscape'\)"),
     ({"kind": "field", "time_of_day": 7, "sun_azimuth": 3}, r"expected only one of 'time_of_day' and 'sun_azimuth'"),
     ({"kind": "field", "time_of_day": 25}, r"scene\.time_of_day: expected a number in \[0, 24\], got 25"),
     ({"kind": "urban", "building_height": [30, 10]}, r"scene\.building_height: expected \[min, max\] with min <= max"),
@@ -154,6 +154,6 @@ def test_scene_defaults_per_kind(tmp_path):
     corridor = load_recipe(write_recipe(tmp_path, tiny_recipe(scene={"kind": "corridor"})))["scene"]
     assert corridor == {"kind": "corridor", "width": 2.0, "height": 2.6, "length": 40.0, "door_spacing": 5.0,
                         "line_width": 0.05, "light_strength": 1.0, "objects": [], "hdri": None,
-                        "hdri_strength": 1.0}
+                        "hdri_strength": 1.0, "hdri_rotation": 0.0, "hdri_ground": False}
     dusk = load_recipe(write_recipe(tmp_path, tiny_recipe(scene={"kind": "urban", "time_of_day": 17})))["scene"]
     assert (dusk["sun_elevation"], dusk["sun_azimuth"]) == sun_position(17)

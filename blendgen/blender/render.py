@@ -31,6 +31,7 @@ from blendgen.formats import integrity
 from blendgen.errors import BlendgenWarning
 
 BEAUTY, DATA = "beauty", "data"  # view layer names, also the layer prefixes of the EXR channels
+DATA_MATERIAL = "blendgen_data"  # the data layer's override material
 
 
 def _use_gpu(scene):
@@ -109,7 +110,7 @@ def blender_writes(path):
 
 def _data_material():
     """Black emission: no light is sampled and nothing bounces, the data layer's shading costs ~nothing."""
-    material = compat.node_material("blendgen_data")
+    material = compat.node_material(DATA_MATERIAL)
     nodes = material.node_tree.nodes
     nodes.clear()
     emission = nodes.new("ShaderNodeEmission")

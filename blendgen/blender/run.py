@@ -14,7 +14,7 @@ from blendgen.atomic import atomic_write, check_inside, make_folder, temporary
 from blendgen.blender import drone_models, flight, metadata, propellers, render, wings
 from blendgen.blender.cameras import add_observer
 from blendgen.blender.drones import add_drone
-from blendgen.blender.scenes import build_environment
+from blendgen.blender.scenes import build_environment, finish_environment
 from blendgen.errors import BlendgenWarning
 from blendgen.formats.npz import write_npz
 from blendgen.recipe import birds
@@ -86,6 +86,7 @@ def build_scene(recipe, render_dir, library=None):
         drones.append(drone)
     flight.orient(scene, [a for a in (_attitude(d, recipe["seed"]) for d in drones) if a], recipe["fps"],
                   recipe["frames"])
+    finish_environment(recipe, skip={render.DATA_MATERIAL})
     _remove_scripts()
     _warn_missing_files()
     return scene, views, drones

@@ -10,7 +10,7 @@ from __future__ import annotations
 import copy
 import math
 
-from . import birds, family
+from . import birds, family, hdri
 from .encounters import ENCOUNTER, resolve_flights
 from .paths import path_length
 from .validate import Bool, File, FileOr, Int, List, Map, Num, Str, Variants, Vec
@@ -33,9 +33,8 @@ OUTPUTS = ["flow", "backward_flow", "depth", "radial_depth", "disparity", "stere
            "masks", "coco", "yolo", "mot", "visdrone", "localisation", "torchvision"]
 STEREO_OUTPUTS = ["disparity", "stereo_matching"]  # default true for stereo, false for mono
 
-# what the files a recipe names start with: plain, gzip- or zstd-compressed .blend; Radiance HDR; OpenEXR
+# what the files a recipe names start with: plain, gzip- or zstd-compressed .blend
 BLEND_MAGIC = (b"BLENDER", b"\x1f\x8b", b"\x28\xb5\x2f\xfd")
-HDRI_MAGIC = (b"#?RADIANCE", b"#?RGBE", b"\x76\x2f\x31\x01")
 
 XYZ = Vec(Num(), 3)
 RGB = Vec(Num(0, 1), 3)
@@ -269,7 +268,30 @@ SCENE_OBJECT = Map({
     "texture_scale": Num(0, 1000, lo_open=True, default=4.0, doc="noise features per metre"),
 }, what="an object mapping (shape:, size:, position:, ...)")
 
-SCENE_KINDS = ["field", "urban", "lab", "corridor", "blend", "empty"]
+GROUNDS = ["grass", "meadow", "soil", "field", "gravel", "rock", "sand", "snow", "asphalt", "water"]
+
+
+def finish_trees(out, given, path, ctx):
+    low, high = out["height"]
+    if low > high:
+        raise ctx.expected(path + ("height",), "[min, max] with min <= max", out["height"])
+    return out
+
+
+# A group of trees of a landscape (blendgen/blender/scenes/trees.py).
+TREES = Map({
+    "species": Str(choices=["leafless", "broadleaf", "conifer"], default="leafless",
+                   doc="leafless: broadleaf in early spring"),
+    "layout": Str(choices=["line", "forest", "scattered"], default="line"),
+    "count": Int(1, 20000, default=40),
+    "distance": Num(0, 20000, default=100.0, doc="m from the origin to the group's near edge"),
+    "azimuth": Num(0, 360, default=0.0, doc="compass deg of the group's direction (0 = +y); not scattered"),
+    "length": Num(0, 20000, default=300.0, doc="m along the line or the forest's edge"),
+    "depth": Num(0, 20000, default=5.0, doc="m from the near edge outwards (the ring's width when scattered)"),
+    "height": Vec(Num(1, 60), 2, default=[10.0, 18.0], doc="[min, max] m"),
+}, finish=finish_trees, what="a tree group mapping (species:, layout:, count:, ...)")
+
+SCENE_KINDS = ["field", "urban", "landscape", "lab", "corridor", "blend", "empty"]
 
 
 def sun_position(hours):
@@ -280,6 +302,9 @@ def sun_position(hours):
 
 
 def finish_outdoor(out, given, path, ctx):
+    if out["clouds"]["cover"] > 0 and out.get("hdri") is not None:
+        raise ctx.fail(path + ("clouds",), "expected no clouds with an hdri (the HDRI replaces the sky they "
+                       "are drawn on)")
     if out["time_of_day"] is not None:
         out["sun_elevation"], out["sun_azimuth"] = sun_position(out["time_of_day"])
     return out
@@ -305,9 +330,12 @@ def _scene(kind, fields, **kw):
         "kind": Str(choices=SCENE_KINDS, default=kind),
         **fields,
         "objects": List(SCENE_OBJECT, default=[], what="objects", doc="static boxes and planes"),
-        "hdri": File(suffixes=(".hdr", ".exr"), magic=HDRI_MAGIC,
-                     doc="equirectangular world image (lighting and background)"),
+        "hdri": hdri.Hdri(doc="equirectangular world image (lighting and background): a name of Blender's "
+                          "(" + " | ".join(hdri.BUILT_IN) + "), a .hdr/.exr file, or a folder of them (one drawn "
+                          "per sequence by the seed)"),
         "hdri_strength": Num(0, default=1.0),
+        "hdri_rotation": Num(-360, 360, default=0.0, doc="deg, turns the HDRI about +z (counter-clockwise from above)"),
+        "hdri_ground": Bool(default=False, doc="a shadow-catching ground at z = 0 under the HDRI"),
     }, what=f"a scene mapping (kind: {kind}, ...)", **kw)
 
 
@@ -319,6 +347,16 @@ OUTDOOR = {
     "sun_strength": Num(0, default=3.0),
     "sky_strength": Num(0, default=1.0),
 }
+# Weather on the physical sky (blendgen/blender/scenes/sky.py, haze.py).
+CLOUDS = Map({
+    "cover": Num(0, 1, default=0.0, doc="share of the sky covered, 0..1 (0: clear)"),
+    "kind": Str(choices=["cumulus", "stratocumulus", "cirrus", "overcast"], default="cumulus"),
+}, default={})
+HAZE = Map({
+    "visibility": Num(10, 1e6, doc="m where contrast falls to 2 %; null: no haze"),
+    "color": RGB.replace(default=[0.78, 0.82, 0.88], doc="of the haze in full daylight"),
+}, default={})
+OUTDOOR["clouds"], OUTDOOR["haze"] = CLOUDS, HAZE
 SUN_KEYS = [("time_of_day", "sun_elevation"), ("time_of_day", "sun_azimuth")]
 INDOOR_LIGHT = Num(0, default=1.0, doc="scales the ceiling lights")
 
@@ -332,6 +370,14 @@ SCENE = Variants("kind", {
         "road_width": Num(2, 100, default=8.0, doc="m, kerb to kerb"),
         "building_height": Vec(Num(2, 300), 2, default=[8.0, 30.0], doc="[min, max] m"),
         **OUTDOOR}, exclusive=SUN_KEYS, finish=finish_urban),
+    "landscape": _scene("landscape", {
+        "terrain_size": Num(100, 50000, default=4000.0, doc="m, side of the square terrain centred on the origin"),
+        "relief": Num(0, 2000, default=30.0, doc="m, height of the hills (0: flat)"),
+        "hill_size": Num(10, 20000, default=600.0, doc="m, size of the hills"),
+        "flat_radius": Num(0, 5000, default=60.0, doc="m around the origin kept flat (hills full from 3x on)"),
+        "ground": Str(choices=list(GROUNDS), default="grass"),
+        "trees": List(TREES, max_len=64, default=[], what="tree groups", doc="tree lines, forests, single trees"),
+        **OUTDOOR}, exclusive=SUN_KEYS, finish=finish_outdoor),
     "lab": _scene("lab", {
         "size": Vec(Num(3, 200), 3, default=[12.0, 20.0, 3.2], doc="[x, y, z] room, m, centred over the origin"),
         "tables": Int(0, 100, default=6),
@@ -402,6 +448,7 @@ def finish_recipe(out, given, path, ctx):
     camera = out["camera"]
     if not out["drones"] and not out["birds"]:
         raise ctx.fail(("drones",), "expected at least one drone (or, for a sequence of negatives, a bird)")
+    out["scene"]["hdri"] = hdri.draw(out["scene"]["hdri"], out["seed"])
     resolve_flights(out, FLYERS, ctx)
     _resolve_designs(out, ctx)
     _resolve_birds(out, ctx)

@@ -3,13 +3,13 @@
 import math
 
 from blendgen.blender.scenes.geometry import noise_material, plane, standing_box
-from blendgen.blender.scenes.lights import sun_and_sky
+from blendgen.blender.scenes.sky import sun_and_sky
 
 CLEAR_RADIUS = 30.0  # m around the origin, where the recipes fly, kept free of blocks
 
 
 def build(scene, spec, rng):
-    sun_and_sky(scene, spec)
+    sun_and_sky(scene, spec, rng)
     plane("ground", (spec["ground_size"], spec["ground_size"]),
           noise_material("ground", spec["ground_color"], 0.8), scene.collection)
     material = noise_material("blocks", (0.35, 0.33, 0.3), 6.0)

@@ -5,7 +5,7 @@ import bpy
 
 from blendgen.blender.scenes.geometry import (noise_material, pattern_material, plain_material, plane,
                                               standing_box)
-from blendgen.blender.scenes.lights import sun_and_sky
+from blendgen.blender.scenes.sky import sun_and_sky
 
 PAVEMENT = 3.5   # m, kerb to facade
 KERB = 0.15      # m high
@@ -81,7 +81,7 @@ def _lamp_light(collection, name, location):
 
 
 def build(scene, spec, rng):
-    sun_and_sky(scene, spec)
+    sun_and_sky(scene, spec, rng)
     _street(scene.collection, spec)
     _buildings(scene.collection, spec, rng)
     _furniture(scene.collection, spec, rng, night=spec["sun_elevation"] < 0)
