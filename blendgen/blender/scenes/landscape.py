@@ -31,16 +31,14 @@ def ground_material(kind):
     bsdf = material.node_tree.nodes["Principled BSDF"]
     bsdf.inputs["Roughness"].default_value = roughness
     where = g.node("ShaderNodeTexCoord").outputs["Object"]
-    fine = g.node("ShaderNodeTexNoise", {"Vector": where, "Scale": scale, "Detail": 8.0}).outputs["Fac"]
-    patches = g.node("ShaderNodeTexNoise", {"Vector": where, "Scale": 0.02, "Detail": 4.0}).outputs["Fac"]
+    fine = g.node("ShaderNodeTexNoise", {"Vector": where, "Scale": scale, "Detail": 4.0}).outputs["Fac"]
+    patches = g.node("ShaderNodeTexNoise", {"Vector": where, "Scale": 0.02, "Detail": 2.0}).outputs["Fac"]
     mottle = g.math("ADD", g.math("MULTIPLY", fine, 0.5), g.math("MULTIPLY", patches, 0.8))
     if rows:
         stripes = g.node("ShaderNodeTexWave", {"Vector": where, "Scale": rows / 6.0, "Distortion": 0.5}).outputs["Fac"]
         mottle = g.math("ADD", mottle, g.math("MULTIPLY", stripes, 0.15))
     factor = g.smoothstep(0.45, 0.95, mottle)
     g.set(bsdf.inputs["Base Color"], g.mix(factor, dark, light))
-    bump = g.node("ShaderNodeBump", {"Height": fine, "Strength": 0.15 if kind != "water" else 0.03})
-    g.set(bsdf.inputs["Normal"], bump.outputs["Normal"])
     return material
 
 

@@ -91,16 +91,23 @@ def sun_and_sky(scene, spec, rng):
     up = g.xyz(view)["Z"]
     cover = spec["clouds"]["cover"]
     kind = CLOUDS[spec["clouds"]["kind"]]
+    seen = colour
     if cover > 0:
-        colour = _clouds(g, colour, view, up, spec, kind, rng)
+        seen = _clouds(g, colour, view, up, spec, kind, rng)
     if spec["haze"]["visibility"] is not None:
         path = g.math("DIVIDE", HAZE_HEIGHT, g.math("MAXIMUM", up, 1e-4))
         veil = g.math("SUBTRACT", 1.0, g.math("EXPONENT", g.math("MULTIPLY", path,
                                                                   -KOSCHMIEDER / spec["haze"]["visibility"])))
-        colour = g.mix(veil, colour, haze_colour(spec))
-    background = tree.nodes["Background"]
-    g.set(background.inputs["Color"], colour)
-    background.inputs["Strength"].default_value = 1.0
+        colour, seen = g.mix(veil, colour, haze_colour(spec)), g.mix(veil, seen, haze_colour(spec))
+    # the clouds for camera rays only: Cycles skips a mix shader's unused side, so light bouncing off the
+    # ground does not pay for the cloud noise (the lamp's dimming stands for their shade)
+    lighting = tree.nodes["Background"]
+    g.set(lighting.inputs["Color"], colour)
+    camera = g.node("ShaderNodeBackground", {"Color": seen, "Strength": 1.0})
+    world = g.node("ShaderNodeMixShader", {"Fac": g.node("ShaderNodeLightPath").outputs["Is Camera Ray"]})
+    g.set(world.inputs[1], lighting.outputs[0])
+    g.set(world.inputs[2], camera.outputs[0])
+    g.set(tree.nodes["World Output"].inputs["Surface"], world.outputs[0])
     shade = 1.0 - kind["dim"] * cover
     if elevation > -1.0:  # the lamp fades out from 8 deg above to 1 deg below the horizon
         energy = spec["sun_strength"] * smoothstep(-1.0, 8.0, elevation) * shade

@@ -12,7 +12,7 @@ import math
 import bpy
 from mathutils import Matrix, Vector
 
-from blendgen.blender.scenes.geometry import noise_material
+from blendgen.blender.scenes.geometry import plain_material
 
 REFERENCE_HEIGHT = 14.0  # m, variants are built this tall and scaled to each tree's height
 VARIANTS = 4
@@ -102,9 +102,9 @@ SPECIES = [*BROADLEAVES, "conifer"]
 
 def materials():
     """Per species: (wood, crown) materials."""
-    bark = noise_material("bark", (0.2, 0.17, 0.14), 3.0)
-    return {"leafless": (bark, None), "broadleaf": (bark, noise_material("leaves", (0.12, 0.25, 0.06), 2.0)),
-            "conifer": (bark, noise_material("needles", (0.05, 0.13, 0.06), 4.0))}
+    bark = plain_material("bark", (0.2, 0.17, 0.14), 0.9)  # plain: crowns are hit by many rays per pixel
+    return {"leafless": (bark, None), "broadleaf": (bark, plain_material("leaves", (0.12, 0.25, 0.06), 0.7)),
+            "conifer": (bark, plain_material("needles", (0.05, 0.13, 0.06), 0.8))}
 
 
 def variants(species, rng, materials):
