@@ -150,7 +150,7 @@ def test_clouds_are_seeded_background_that_dims_the_sun_and_haze_veils_far_groun
     change = np.abs(hazy - clear).sum(-1)
     far, near = ground & (depth > 400), ground & (depth < 80)
     assert far.sum() > 20 and near.sum() > 20
-    assert change[far].mean() > 1.5 * change[near].mean()  # aerial perspective grows with distance
+    assert change[far].mean() > 1.3 * change[near].mean()  # aerial perspective grows with distance (sRGB-compressed)
 
 
 # --- landscapes: exact ground truth of terrain and trees ---------------------------------------------
