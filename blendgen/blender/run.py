@@ -14,7 +14,7 @@ from blendgen.atomic import atomic_write, make_folder, temporary
 from blendgen.blender import drone_models, flight, metadata, propellers, render, wings
 from blendgen.blender.cameras import add_observer
 from blendgen.blender.drones import add_drone
-from blendgen.blender.scenes import build_environment
+from blendgen.blender.scenes import build_environment, finish_environment
 from blendgen.errors import BlendgenWarning, recipe_key
 from blendgen.formats.npz import write_npz
 from blendgen.recipe import aircraft, birds, family
@@ -95,6 +95,7 @@ def build_scene(recipe, render_dir, library=None):
         drones.append(drone)
     attitudes = (_attitude(d, recipe["seed"], key) for d, (_, _, key, _) in zip(drones, flyers))
     flight.orient(scene, [a for a in attitudes if a], recipe["fps"], recipe["frames"])
+    finish_environment(recipe, skip={render.DATA_MATERIAL})
     _remove_scripts()
     _warn_missing_files()
     return scene, views, drones
