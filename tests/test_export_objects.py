@@ -13,6 +13,7 @@ from blendgen.export import silhouettes
 from blendgen.export.silhouettes import _amodal_area, _covered, clip_near, silhouette
 from blendgen.export.visdrone import occlusion_level, visdrone_text
 from blendgen.export.localisation import localisation_csv
+from blendgen.lens import Lens
 
 LABELS_ONLY = {k: False for k in ("flow", "depth", "disparity", "stereo_matching", "coco", "yolo")}
 
@@ -128,7 +129,7 @@ def test_near_plane_clipping_and_silhouette():
     assert quad.shape == (2, 3, 3) and (quad[..., 2] >= 0.5 - 1e-12).all()
     assert clip_near(-tri - 5).shape == (0, 3, 3)
     K = np.array([[10.0, 0, 4.5], [0, 10.0, 4.5], [0, 0, 1]])
-    sil = silhouette(np.array([[[-0.2, -0.2, 1.0], [0.2, -0.2, 1.0], [0.2, 0.2, 1.0]]]), K, 10, 10)
+    sil = silhouette(np.array([[[-0.2, -0.2, 1.0], [0.2, -0.2, 1.0], [0.2, 0.2, 1.0]]]), Lens(K), 10, 10)
     assert sil.amodal_box == pytest.approx([3.0, 3.0, 4.0, 4.0])
     assert sil.truncation == 0.0 and sil.area == sil.area_in_frame > 0
 

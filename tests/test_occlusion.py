@@ -3,7 +3,7 @@
 import numpy as np
 import synthetic as syn
 
-from blendgen.conventions import OCCLUSION_TOLERANCE, intrinsics
+from blendgen.conventions import OCCLUSION_TOLERANCE, intrinsics, pixel_rays
 from blendgen.export.occlusion import flow_occlusions, moved_depth, stereo_occlusions
 
 W, H, F = 40, 30, 30.0
@@ -18,11 +18,11 @@ def test_moved_depth_follows_the_camera_and_each_object():
     start, ahead = syn.camera_pose(), syn.camera_pose(position=(0.0, 2.0, 0.0))  # 2 m forward
     motion = np.eye(4)
     motion[1, 3] = 4.0  # object 3 moves 4 m away along the view direction
-    z = moved_depth(depth, objects, K, start, ahead, {3: motion})
+    z = moved_depth(depth, objects, pixel_rays(K, W, H), start, ahead, {3: motion})
     assert np.allclose(z[objects == 0][np.isfinite(z[objects == 0])], 8.0)
     assert np.allclose(z[objects == 3], 12.0)
     assert np.isposinf(z[:, :5]).all()
-    behind = moved_depth(depth, objects, K, start, syn.camera_pose(position=(0.0, 11.0, 0.0)), {})
+    behind = moved_depth(depth, objects, pixel_rays(K, W, H), start, syn.camera_pose(position=(0.0, 11.0, 0.0)), {})
     assert (behind[:, 5:] < 0).all() and np.isposinf(behind[:, :5]).all()  # background stays in front
 
 

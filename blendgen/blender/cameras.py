@@ -2,7 +2,8 @@
 
 Two plain cameras on one rig give a rectified pair by construction (the right camera sits ``baseline``
 metres along the left camera's +x with the same orientation), and each view renders as an ordinary mono
-camera. The rig is placed like a Blender camera (looks down its local -Z, +Y up).
+camera (with ``camera.lens``, a custom camera casting the lens's rays: lens_camera.py). The rig is placed
+like a Blender camera (looks down its local -Z, +Y up).
 """
 
 import math
@@ -11,14 +12,19 @@ import bpy
 from mathutils import Euler, Vector
 
 from blendgen.blender import flight
+from blendgen.blender.lens_camera import use_lens
+from blendgen.lens import recipe_lens
 
 
-def _camera(name, cam_spec, collection, rig, offset_x):
+def _camera(name, cam_spec, resolution, collection, rig, offset_x):
     data = bpy.data.cameras.new(name)
     data.lens = cam_spec["focal_length"]
     data.sensor_width = cam_spec["sensor_width"]
     data.sensor_fit = "HORIZONTAL"
     data.clip_start, data.clip_end = cam_spec["clip"]
+    lens = recipe_lens(cam_spec, resolution)
+    if lens.distorted:
+        use_lens(data, lens, *resolution)
     obj = bpy.data.objects.new(name, data)
     obj.parent = rig
     obj.location.x = offset_x
@@ -59,7 +65,8 @@ def add_observer(scene, recipe):
             rig.rotation_euler = _look_rotation(cam["position"], look_at)
     if rotation is not None:
         rig.rotation_euler = Euler([math.radians(a) for a in rotation], "XYZ")
-    views = {"left": _camera("camera_left", cam, scene.collection, rig, 0.0)}
+    resolution = recipe["resolution"]
+    views = {"left": _camera("camera_left", cam, resolution, scene.collection, rig, 0.0)}
     if cam["baseline"]:
-        views["right"] = _camera("camera_right", cam, scene.collection, rig, cam["baseline"])
+        views["right"] = _camera("camera_right", cam, resolution, scene.collection, rig, cam["baseline"])
     return views

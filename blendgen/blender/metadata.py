@@ -8,6 +8,7 @@ import numpy as np
 from blendgen import __version__, conventions
 from blendgen.blender.compat import BLENDER_VERSION
 from blendgen.blender.drones import library_name
+from blendgen.lens import lens_metadata, recipe_lens
 
 VELOCITY_STEP = 0.05  # frames; finite-difference step for velocities
 
@@ -41,10 +42,7 @@ def _velocities(scene, views, drones, frame, frame_count, fps):
 
 
 def intrinsics(recipe):
-    width, height = recipe["resolution"]
-    cam = recipe["camera"]
-    focal = conventions.focal_length_px(cam["focal_length"], cam["sensor_width"], width)
-    return conventions.intrinsics(width, height, focal)
+    return recipe_lens(recipe["camera"], recipe["resolution"]).K
 
 
 def collect(scene, recipe, views, drones):
@@ -83,6 +81,7 @@ def collect(scene, recipe, views, drones):
         "views": list(views),
         "baseline": recipe["camera"]["baseline"],
         "intrinsics": {view: K for view in views},
+        "lens": lens_metadata(recipe_lens(recipe["camera"], recipe["resolution"])),
         "supersample": recipe["ground_truth"]["supersample"],
         "objects": [entry for d in drones for entry in d.objects()],
         "drones": [{

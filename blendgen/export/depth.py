@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from blendgen.conventions import BACKGROUND_DEPTH, radial_from_planar
+from blendgen.conventions import BACKGROUND_DEPTH
 
 
 def background_mask(depth_pass: np.ndarray) -> np.ndarray:
@@ -18,6 +18,7 @@ def planar_depth(depth_pass: np.ndarray) -> np.ndarray:
     return np.where(background_mask(depth_pass), np.float32(np.inf), depth_pass).astype(np.float32)
 
 
-def radial_depth(planar: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """Distance to the camera centre (H,W) float32, background = inf."""
-    return radial_from_planar(planar, K).astype(np.float32)
+def radial_depth(planar: np.ndarray, rays: np.ndarray) -> np.ndarray:
+    """Distance to the camera centre (H,W) float32, background = inf; ``rays``: the pixel-centre rays (H,W,3)
+    with z = 1 (Lens.rays)."""
+    return (planar * np.linalg.norm(rays, axis=-1)).astype(np.float32)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from blendgen.export.classes import BY_NAME
+from blendgen.lens import MODELS
 from blendgen.recipe.errors import format_path, short_repr
 
 # A spec is a type (int, float: any finite number, str, bool), ("matrix", rows, cols), ("list", spec),
@@ -33,6 +34,9 @@ METADATA = {
     "objects": ("list", {"index": int, "drone": int, "part": str, "propeller": bool, "wing": bool}),
     "drones": ("list", {"id": int, "name": str, "class": str}), "frames": ("list", FRAME), "recipe": RECIPE,
 }
+
+
+LENS = {"model": str, "distortion": ("list", float)}  # "lens", when given and not null (blendgen.lens)
 
 
 class MetadataError(ValueError):
@@ -94,6 +98,12 @@ def check_metadata(metadata) -> None:
         raise MetadataError(("supersample",), "an integer in [1, 4]", metadata["supersample"])
     if any(view not in metadata["intrinsics"] for view in views):
         raise MetadataError(("intrinsics",), f"intrinsics of the views {views}", sorted(metadata["intrinsics"]))
+    if metadata.get("lens") is not None:
+        _check(metadata["lens"], LENS, ("lens",))
+        model, count = metadata["lens"]["model"], len(metadata["lens"]["distortion"])
+        if model not in MODELS or count != len(MODELS[model]):
+            raise MetadataError(("lens",), "a model of " + ", ".join(MODELS) + " with its OpenCV coefficients",
+                                metadata["lens"])
     ids = [d["id"] for d in metadata["drones"]]
     for i, drone in enumerate(metadata["drones"]):
         if drone["class"] not in BY_NAME:

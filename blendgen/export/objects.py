@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from blendgen.export.silhouettes import Mesh, camera_triangles, silhouette
+from blendgen.lens import Lens
 
 
 def visible_boxes(index: np.ndarray, ids) -> dict[int, tuple[int, list[int] | None]]:
@@ -48,7 +49,7 @@ def bearing(position) -> tuple[float, float, float]:
 
 
 def frame_records(frame: dict, drones: dict[int, dict], index: np.ndarray, meshes: dict[int, dict[str, Mesh]],
-                  K: np.ndarray, width: int, height: int) -> list[dict]:
+                  lens: Lens, width: int, height: int) -> list[dict]:
     """One record per drone (or bird: ``drones`` are the metadata's entries by id) of a metadata frame,
     visible or not."""
     world_from_camera = np.asarray(frame["cameras"]["left"]["world_from_camera"], dtype=float)
@@ -56,7 +57,7 @@ def frame_records(frame: dict, drones: dict[int, dict], index: np.ndarray, meshe
     records = []
     for drone in frame["drones"]:
         tris = camera_triangles(meshes[drone["id"]], drone["parts"], world_from_camera)
-        sil = silhouette(tris, K, width, height)
+        sil = silhouette(tris, lens, width, height)
         pixels, box = visible[drone["id"]]
         distance, azimuth, elevation = bearing(drone["position"])
         records.append({

@@ -1,13 +1,14 @@
 """Occlusion and out-of-frame masks from geometry (conventions, "Occlusion"): a z-test of each pixel's
 moved surface point against the depth where it lands, for flow (t -> t+1 and t -> t-1) and stereo.
 
-The surface point of a pixel is its depth along the pixel-centre ray, moved rigidly with the part its
-Object Index names (or not at all: the static scene), seen from the other camera: that gives its
-depth Z' there. Its flow says where it lands. It is occluded when Z' exceeds, by the relative
+The surface point of a pixel is its depth along the pixel-centre ray (through the lens, if any), moved
+rigidly with the part its Object Index names (or not at all: the static scene), seen from the other
+camera: that gives its depth Z' there. Its flow says where it lands. It is occluded when Z' exceeds, by the relative
 tolerance, the largest depth among the 2x2 pixel centres around the landing point: a surface that is
 nearer than the point at all of them is in front of it (for a plane, 1/depth is affine across the image,
 so the largest corner depth bounds the depth between them; within a pixel of an occluding edge a
-neighbour may show the point's own surface, and the point is then not marked). Background points lie
+neighbour may show the point's own surface, and the point is then not marked; through a distorting lens
+the bound holds within a pixel's span, where the distortion is close to affine). Background points lie
 at infinity: occluded wherever geometry covers all four neighbours.
 """
 
@@ -18,20 +19,18 @@ import numpy as np
 from blendgen.conventions import OCCLUSION_TOLERANCE
 
 
-def moved_depth(depth: np.ndarray, objects: np.ndarray, K: np.ndarray, pose_from: np.ndarray,
+def moved_depth(depth: np.ndarray, objects: np.ndarray, rays: np.ndarray, pose_from: np.ndarray,
                 pose_to: np.ndarray, motions: dict[int, np.ndarray]) -> np.ndarray:
     """Depth (H,W) in the camera ``pose_to`` of every pixel's surface point moved with its object.
 
+    ``rays`` (H,W,3) are the pixel-centre rays with z = 1 (Lens.rays: the surface point is depth * ray).
     ``motions`` maps Object Index values to 4x4 world motions (missing: static). Background points
     give +inf in front of that camera and -inf behind it; points behind it give depths <= 0.
     """
-    h, w = depth.shape
-    a = (np.arange(w) - K[0, 2]) / K[0, 0]  # the pixel-centre ray through (x, y) is (a[x], b[y], 1)
-    b = (np.arange(h) - K[1, 2]) / K[1, 1]
     to_from = np.linalg.inv(pose_to)
     # depth there = row 2 of (camera there <- camera here) applied to depth * ray: affine in depth
     row = (to_from @ pose_from)[2]
-    slope = (row[0] * a[None, :] + row[1] * b[:, None] + row[2]).astype(np.float32)
+    slope = (rays @ row[:3]).astype(np.float32)
     with np.errstate(invalid="ignore"):
         z = depth * slope + np.float32(row[3])
     background = np.isinf(depth)
@@ -42,7 +41,7 @@ def moved_depth(depth: np.ndarray, objects: np.ndarray, K: np.ndarray, pose_from
             continue
         ys, xs = np.nonzero((objects == index) & ~background)
         row = (to_from @ motion @ pose_from)[2]
-        z[ys, xs] = depth[ys, xs] * (row[0] * a[xs] + row[1] * b[ys] + row[2]) + row[3]
+        z[ys, xs] = depth[ys, xs] * (rays[ys, xs] @ row[:3]) + row[3]
     return z
 
 

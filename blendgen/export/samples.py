@@ -3,7 +3,9 @@
 A render's data layer gives, per sample, the planar depth, the Object Index and the Vector pass of
 one ray through a (sub-)pixel centre (conventions, "Point samples"). Here they become depth (inf on
 the background), object indices and forward/backward flow in pixels of the standard resolution, the
-background's flow being the camera-rotation flow at infinity. The standard-resolution samples come
+background's flow being the camera-rotation flow at infinity. Through a distorting lens (``camera.lens``)
+the depth pass holds the distance along each pixel's ray, made planar here, and the flow is that of each
+pixel's surface point reprojected through the lens (flow.reprojected_flow). The standard-resolution samples come
 from the frame EXR, or for odd supersample k > 1 from the super-resolved ones' central sub-pixels.
 """
 
@@ -13,10 +15,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from blendgen.conventions import central_subsample, standard_data_rendered, supersampled_intrinsics
+from blendgen.conventions import central_subsample, standard_data_rendered
 from blendgen.exr import read_passes
 from blendgen.export.depth import planar_depth
-from blendgen.export.flow import frame_flows
+from blendgen.export.flow import frame_flows, reprojected_flow
 from blendgen.export.source import ExportError, RenderedSequence
 
 
@@ -52,15 +54,23 @@ def _read(seq: RenderedSequence, view: str, index: int, scale: int, with_flow: b
     if objects.min() < 0 or objects.max() >= known:
         raise ExportError(f"{path}: Object Index {int(objects.max())} is not in the metadata's objects")
     depth = planar_depth(passes.depth)
+    lens = seq.lens(view, scale)
+    if lens.distorted:  # Cycles' custom camera stores the distance along the ray: radial depth
+        depth /= np.linalg.norm(seq.rays(view, scale), axis=-1).astype(np.float32)
     forward = backward = None
     if with_flow:
         last = seq.frame_count - 1
-        forward, backward = frame_flows(
-            passes.vector, np.isinf(depth), supersampled_intrinsics(seq.K(view), scale),
-            seq.camera_pose(index, view),
-            pose_prev=seq.camera_pose(index - 1, view) if index > 0 else None,
-            pose_next=seq.camera_pose(index + 1, view) if index < last else None,
-        )
+        pose = seq.camera_pose(index, view)
+        pose_prev = seq.camera_pose(index - 1, view) if index > 0 else None
+        pose_next = seq.camera_pose(index + 1, view) if index < last else None
+        if lens.distorted:
+            rays = seq.rays(view, scale)
+            forward = reprojected_flow(depth, objects, lens, rays, pose, pose_next,
+                                       seq.object_motions(index, index + 1) if pose_next is not None else {})
+            backward = reprojected_flow(depth, objects, lens, rays, pose, pose_prev,
+                                        seq.object_motions(index, index - 1) if pose_prev is not None else {})
+        else:
+            forward, backward = frame_flows(passes.vector, np.isinf(depth), lens.K, pose, pose_prev, pose_next)
         if scale > 1:  # sub-pixels -> pixels of the standard resolution
             forward /= scale
             backward /= scale

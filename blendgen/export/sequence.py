@@ -32,6 +32,7 @@ from blendgen.export.source import RenderedSequence
 from blendgen.export.spring import SpringLayout, link_spring_tree
 from blendgen.export.superres import all_subsamples, superres_jobs
 from blendgen.export.visdrone import visdrone_text
+from blendgen.formats.calibration import write_calibration
 from blendgen.formats.cam import write_cam
 from blendgen.formats.dpt import write_dpt
 from blendgen.formats.flo import write_flo
@@ -59,6 +60,7 @@ class _Layout:
         self.root, self.sequence = root, sequence
         self.spring = SpringLayout(root, sequence)
         self.labels = root / "training" / "objects" / f"{sequence}.json"
+        self.calibration = root / "training" / "calibration" / f"{sequence}.yaml"
         self.corridor = root / "training" / "corridor" / f"{sequence}.csv"
         self.mot = sequence_folder(root / "mot", sequence)
         self.visdrone = root / "visdrone" / f"{sequence}.txt"
@@ -71,7 +73,8 @@ class _Layout:
         """Every file and folder (or link) of this sequence's export that exists (COCO, YOLO and torchvision/
         span the dataset)."""
         folders = [p for p in (self.root / "training").glob(f"*/{self.sequence}") if p.is_dir() or p.is_symlink()]
-        files = [self.labels, self.corridor, self.mot, self.visdrone, self.localisation, self.spring.folder]
+        files = [self.labels, self.calibration, self.corridor, self.mot, self.visdrone, self.localisation,
+                 self.spring.folder]
         return sorted(folders) + [p for p in files if p.exists() or p.is_symlink()]
 
 
@@ -109,7 +112,7 @@ def _write_invalid(path: Path, forward: np.ndarray) -> None:
 def _moved_depth(seq: RenderedSequence, frame: _Frame, index: int, to_index: int) -> np.ndarray:
     """Depth at ``to_index`` of the frame's surface points, moved with their parts (occlusion.moved_depth)."""
     here = frame.left
-    return moved_depth(here.depth, here.objects, seq.K("left"), seq.camera_pose(index), seq.camera_pose(to_index),
+    return moved_depth(here.depth, here.objects, seq.rays("left"), seq.camera_pose(index), seq.camera_pose(to_index),
                        seq.object_motions(index, to_index))
 
 
@@ -154,8 +157,8 @@ def _write_stereo_occlusions(out: _Layout, frame_number: int, frame: _Frame, K: 
     write_mask8(out.training("outofframe", frame_number, ".png"), out_of_frame)
 
 
-def _write_radial_depth(path: Path, planar: np.ndarray, K: np.ndarray) -> None:
-    write_dpt(path, depth_products.radial_depth(planar, K))
+def _write_radial_depth(path: Path, planar: np.ndarray, rays: np.ndarray) -> None:
+    write_dpt(path, depth_products.radial_depth(planar, rays))
 
 
 def _write_true_disparities(out: _Layout, frame: int, planar: np.ndarray, K: np.ndarray, baseline: float) -> None:
@@ -218,7 +221,8 @@ def _frame_jobs(out, seq, flags, index, current: _Frame, previous: _Frame | None
         jobs += [partial(write_dpt, out.training("depth", frame, ".dpt"), current.left.depth),
                  partial(write_cam, out.training("camdata_left", frame, ".cam"), K, seq.camera_pose(index))]
     if flags["radial_depth"]:
-        jobs.append(partial(_write_radial_depth, out.training("depth_radial", frame, ".dpt"), current.left.depth, K))
+        jobs.append(partial(_write_radial_depth, out.training("depth_radial", frame, ".dpt"), current.left.depth,
+                            seq.rays("left")))
     baseline = seq.metadata["baseline"]
     if seq.stereo and flags["disparity"]:
         jobs += [partial(_write_true_disparities, out, frame, current.left.depth, K, baseline),
@@ -281,7 +285,7 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
                 scales.append(FlowScale())
                 submitted.append(pool.submit(scales[-1].add, current.left.forward))
             records += frame_records(seq.metadata["frames"][index], seq.drones(), current.ids,
-                                     meshes, seq.K("left"), width, height)
+                                     meshes, seq.lens("left"), width, height)
             for future in pending:
                 future.result()  # re-raises a failed write
             if pending:
@@ -301,6 +305,8 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
         link_spring_tree(seq, out.spring, out.training)
     labels = labels_document(seq.name, width, height, seq.metadata["fps"], seq.frame_count, records)
     write_text(out.labels, labels_json(labels))
+    write_calibration(out.calibration, seq.lens("left"), width, height,
+                      seq.metadata["baseline"] if seq.stereo else None)
     clean = [out.training("clean", frame, ".png") for frame in range(1, seq.frame_count + 1)]
     if flags["mot"]:
         write_mot(out.mot, labels, clean)

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from blendgen.conventions import project, world_to_camera
+from blendgen.conventions import world_to_camera
+from blendgen.lens import Lens
 
 NEAR = 1e-3  # m; triangles are clipped to z >= NEAR before projecting
 MAX_ROW_SPANS = 1_000_000  # (triangle, row) pairs; above this the amodal area is measured on a shrunk raster
@@ -155,12 +156,15 @@ def _box_fraction_in_frame(box: list[float], width: int, height: int) -> float:
     return inside_w * inside_h / (w * h)
 
 
-def silhouette(tris_cam: np.ndarray, K: np.ndarray, width: int, height: int) -> Silhouette:
-    """Amodal box, areas and truncation of camera-frame triangles seen by intrinsics K."""
+def silhouette(tris_cam: np.ndarray, lens: Lens, width: int, height: int) -> Silhouette:
+    """Amodal box, areas and truncation of camera-frame triangles seen through ``lens``.
+
+    Through a distorting lens the triangles' vertices are projected through it and their edges drawn
+    straight between them (distortion bends an edge by a fraction of a pixel at a drone triangle's size)."""
     tris = clip_near(tris_cam)
     if len(tris) == 0:
         return Silhouette(None, 0.0, 0, 1.0)
-    pix = project(K, tris.reshape(-1, 3)).reshape(-1, 3, 2)
+    pix = lens.project(tris.reshape(-1, 3)).reshape(-1, 3, 2)
     (x0, y0), (x1, y1) = pix.reshape(-1, 2).min(axis=0), pix.reshape(-1, 2).max(axis=0)
     box = [float(x0 + 0.5), float(y0 + 0.5), float(x1 - x0), float(y1 - y0)]  # centre -> edge coordinates
     in_frame = _covered(pix, rows=(0, height - 1), cols=(0, width - 1))

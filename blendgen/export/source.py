@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
@@ -17,6 +17,7 @@ from blendgen.export.metadata_check import MetadataError, check_metadata
 from blendgen.exr import exr_size
 from blendgen.formats.integrity import IncompleteFile, check_complete
 from blendgen.formats.masks import png_size
+from blendgen.lens import Lens
 from blendgen.recipe.schema import NAME
 
 
@@ -50,6 +51,7 @@ def frame_files(recipe: dict, frame: int) -> list[str]:
 class RenderedSequence:
     directory: Path
     metadata: dict
+    _rays: dict = field(default_factory=dict, repr=False, compare=False)  # (view, scale) -> Lens.rays
 
     @classmethod
     def load(cls, directory: str | Path) -> "RenderedSequence":
@@ -122,6 +124,19 @@ class RenderedSequence:
 
     def K(self, view: str = "left") -> np.ndarray:
         return np.asarray(self.metadata["intrinsics"][view], dtype=float)
+
+    def lens(self, view: str = "left", scale: int = 1) -> Lens:
+        """The view's lens (metadata ``intrinsics`` and ``lens``), on the grid of sub-pixels for ``scale`` > 1."""
+        lens = Lens.from_metadata(self.metadata, view)
+        return lens.supersampled(scale) if scale > 1 else lens
+
+    def rays(self, view: str = "left", scale: int = 1):
+        """The pixel-centre rays (H,W,3), z = 1, of the view's lens at ``scale`` (computed once)."""
+        key = (view, scale)
+        if key not in self._rays:
+            width, height = self.size
+            self._rays[key] = self.lens(view, scale).rays(width * scale, height * scale)
+        return self._rays[key]
 
     def camera_pose(self, index: int, view: str = "left") -> np.ndarray:
         """world_from_camera of the frame at 0-based ``index``."""

@@ -154,7 +154,28 @@ def finish_camera(out, given, path, ctx):
         else out["look_at"],
         "rotation": out["rotation"],
         "flight": flight,
+        "lens": out["lens"],
     }
+
+
+def _coefficient(doc):
+    return Num(-100, 100, default=0.0, doc=doc)
+
+
+# camera.lens: OpenCV's lens models (blendgen/lens.py); null is the ideal pinhole camera
+LENS = Variants("model", {
+    "brown_conrady": Map({
+        "model": Str(choices=["brown_conrady"]),
+        "k1": _coefficient("radial, r^2"), "k2": _coefficient("radial, r^4"), "k3": _coefficient("radial, r^6"),
+        "p1": _coefficient("tangential"), "p2": _coefficient("tangential"),
+    }),
+    "fisheye": Map({
+        "model": Str(choices=["fisheye"]),
+        "k1": _coefficient("theta^3"), "k2": _coefficient("theta^5"), "k3": _coefficient("theta^7"),
+        "k4": _coefficient("theta^9"),
+    }),
+}, fallback=None, nullable=True, what="a lens mapping (model: brown_conrady or fisheye, its coefficients)",
+    doc="lens distortion (OpenCV's models); null: an ideal pinhole camera")
 
 
 CAMERA = Map({
@@ -168,6 +189,7 @@ CAMERA = Map({
     "look_at": XYZ.replace(default=[0.0, 0.0, 1.5], doc="[x, y, z] target; exclusive with rotation"),
     "rotation": XYZ.replace(doc="Blender Euler XYZ, degrees; exclusive with look_at (with flight: a fixed orientation)"),
     "flight": FLIGHT.replace(doc="the camera flies this path, looking along it unless look_at"),
+    "lens": LENS,
 }, exclusive=[("focal_length", "fov"), ("look_at", "rotation"), ("position", "flight")],
     finish=finish_camera, default={})
 
@@ -416,7 +438,26 @@ def finish_recipe(out, given, path, ctx):
         elif out["outputs"][key] and not stereo:
             raise ctx.fail(("outputs", key), "expected false for a mono camera (camera.baseline "
                            "is null), got true")
+    _check_lens(out, ctx)
     return out
+
+
+def _check_lens(out, ctx):
+    """A lens must image the whole frame (blendgen.lens.lens_problem), on the CPU, for a mono camera."""
+    camera = out["camera"]
+    if camera["lens"] is None:
+        return
+    if camera["baseline"] is not None:
+        raise ctx.fail(("camera", "lens"), "expected no lens on a stereo camera (camera.baseline "
+                       f"{camera['baseline']:g}): distorted stereo pairs are not supported yet")
+    if out["render"]["device"] != "cpu":
+        raise ctx.fail(("render", "device"), "expected cpu with camera.lens (Cycles runs the custom OSL "
+                       f"camera of a lens on the CPU), got {out['render']['device']!r}")
+    from blendgen.lens import lens_problem, recipe_lens  # numpy: only recipes with a lens need it
+
+    problem = lens_problem(recipe_lens(camera, out["resolution"]), *out["resolution"])
+    if problem is not None:
+        raise ctx.fail(("camera", "lens"), f"expected {problem}")
 
 
 RECIPE = Map({

@@ -350,7 +350,8 @@ class Map(Spec):
 
 class Variants(Spec):
     """A mapping whose ``key`` (e.g. ``kind``) picks the :class:`Map` that checks it; each variant's
-    fields include ``key``. A key that belongs to another variant is named as such."""
+    fields include ``key``; without a ``fallback`` the key is required. A key that belongs to another variant
+    is named as such."""
 
     def __init__(self, key: str, variants: dict, *, fallback: str, what: str = "a mapping", **kw):
         super().__init__(**kw)
@@ -363,6 +364,8 @@ class Variants(Spec):
         if not isinstance(value, dict):
             raise ctx.expected(path, self.expected(), value)
         written = value.get(self.key)
+        if written is None and self.fallback is None:
+            raise ctx.fail(path + (self.key,), "required key is missing")
         choice = check(Str(choices=list(self.variants)), self.fallback if written is None else written,
                        path + (self.key,), ctx)
         spec = self.variants[choice]
