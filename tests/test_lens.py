@@ -17,6 +17,7 @@ from blendgen import conventions
 from blendgen.formats.calibration import calibration_text, read_calibration
 from blendgen.formats.dpt import read_dpt
 from blendgen.formats.masks import read_mask16
+from blendgen.export.silhouettes import silhouette
 from blendgen.export.source import RenderedSequence
 from blendgen.batch import resolve_batch
 from blendgen.lens import Lens, lens_problem
@@ -24,6 +25,7 @@ from blendgen.recipe import RecipeError, resolve_recipe
 from conftest import blendgen, tiny_recipe, write_recipe
 from targets import write_target_library
 
+SUPERSAMPLE = {"brown_conrady": 1, "fisheye": 3}  # the fisheye's labels come from its super-resolved render
 LENSES = {
     "brown_conrady": {"model": "brown_conrady", "k1": -0.25, "k2": 0.08, "p1": 0.002, "p2": -0.003, "k3": -0.01},
     "fisheye": {"model": "fisheye", "k1": 0.05, "k2": -0.02, "k3": 0.01, "k4": -0.002},
@@ -124,6 +126,7 @@ def lensed(request, tmp_path_factory):
     library = write_target_library(folder / "plate.blend", size=PLATE)
     recipe = tiny_recipe(
         name=f"lens_{request.param}", frames=3, resolution=[W, H], render={"samples": 2},
+        ground_truth={"supersample": SUPERSAMPLE[request.param]},
         scene={"kind": "empty", "objects": [
             {"shape": "plane", "size": [30, 20, 0], "position": [0, WALL_Y, 1.5], "rotation": [90, 0, 0],
              "texture": "noise"},
@@ -301,3 +304,48 @@ def test_lenses_are_drawn_in_batches(tmp_path):
     assert {None if lens is None else lens["model"] for lens in lenses} == {None, "brown_conrady", "fisheye"}
     k1 = [lens["k1"] for lens in lenses if lens is not None and lens["model"] == "brown_conrady"]
     assert len(set(k1)) == len(k1) and all(-0.15 <= k <= 0.0 for k in k1)
+
+
+@pytest.mark.render
+def test_coverage_is_the_share_of_sub_pixel_rays_through_the_lens_that_meet_the_plate(lensed):
+    out, seq, lens = lensed
+    k = seq.supersample
+    if k == 1:
+        pytest.skip("this lens is rendered without super-resolved ground truth")
+    offsets = (np.arange(k) + 0.5) / k - 0.5  # sub-pixel centres, in standard pixels (conventions)
+    x = (np.arange(W)[:, None] + offsets).reshape(-1)
+    y = (np.arange(H)[:, None] + offsets).reshape(-1)
+    fine = np.stack(np.meshgrid(x, y), -1).reshape(-1, 2)
+    for index in range(seq.frame_count):
+        name = conventions.frame_name(index + 1)
+        surface = analytic_hits(seq, lens, index, fine)[1]
+        sure = np.ones(len(fine), bool)
+        for offset in ([0.01, 0], [-0.01, 0], [0, 0.01], [0, -0.01]):
+            sure &= analytic_hits(seq, lens, index, fine + offset)[1] == surface
+        per_pixel = conventions.subsamples((surface == PLATE_FACE).reshape(k * H, k * W), k).mean(axis=-1)
+        all_sure = conventions.subsamples(sure.reshape(k * H, k * W), k).all(axis=-1)
+        ids = read_mask16(out / "training" / "instance_masks" / seq.name / f"{name}.png")
+        clear = all_sure & (cv2.dilate((ids == 1).astype(np.uint8), np.ones((5, 5), np.uint8)) == 0)  # not the quad
+        with np.load(out / "training" / "coverage" / seq.name / f"{name}.npz") as npz:
+            coverage = npz["coverage"][list(npz["ids"]).index(2)]
+        partial = clear & (per_pixel > 0) & (per_pixel < 1)
+        assert partial.sum() > 10 and np.allclose(coverage[clear], per_pixel[clear], atol=1e-6)
+
+
+@pytest.mark.parametrize("model", LENSES)
+def test_amodal_box_bounds_the_bent_edges(model):
+    """A plate 1 m square at 2 m, straddling the optical axis: its edges bow outwards (barrel) between the
+    corners; the amodal box is the box of its edges' projection (OpenCV's), not of its corners."""
+    spec = LENSES[model]
+    order = ("k1", "k2", "p1", "p2", "k3") if model == "brown_conrady" else ("k1", "k2", "k3", "k4")
+    lens = Lens(conventions.intrinsics(W, H, 38.0), model, tuple(spec[k] for k in order))
+    corners = np.array([[-0.5, -0.4, 2.0], [0.6, -0.4, 2.0], [0.6, 0.5, 2.0], [-0.5, 0.5, 2.0]])
+    tris = np.stack([corners[[0, 1, 2]], corners[[0, 2, 3]]])
+    box = silhouette(tris, lens, W, H).amodal_box
+    t = np.linspace(0, 1, 4001)[:, None]
+    outline = np.concatenate([a + t * (b - a) for a, b in zip(corners, np.roll(corners, -1, axis=0))])
+    pixels = opencv_project(lens, outline)
+    exact = [pixels[:, 0].min() + 0.5, pixels[:, 1].min() + 0.5, np.ptp(pixels[:, 0]), np.ptp(pixels[:, 1])]
+    vertices = opencv_project(lens, corners)
+    assert np.ptp(vertices[:, 1]) < exact[3] - 0.1  # the corners alone miss the bulge by more than 0.1 px
+    assert np.abs(np.array(box) - exact).max() < 0.05

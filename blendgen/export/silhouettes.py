@@ -19,6 +19,7 @@ from blendgen.lens import Lens
 NEAR = 1e-3  # m; triangles are clipped to z >= NEAR before projecting
 MAX_ROW_SPANS = 1_000_000  # (triangle, row) pairs; above this the amodal area is measured on a shrunk raster
 _EDGE_EPS = 1e-9  # px; keeps pixel centres lying exactly on a shared edge inside
+EDGE_SAMPLES = 17  # points along each triangle edge bounding the amodal box through a distorting lens
 
 Mesh = tuple[np.ndarray, np.ndarray]  # vertices (V,3) part-local, faces (F,3)
 
@@ -159,13 +160,19 @@ def _box_fraction_in_frame(box: list[float], width: int, height: int) -> float:
 def silhouette(tris_cam: np.ndarray, lens: Lens, width: int, height: int) -> Silhouette:
     """Amodal box, areas and truncation of camera-frame triangles seen through ``lens``.
 
-    Through a distorting lens the triangles' vertices are projected through it and their edges drawn
-    straight between them (distortion bends an edge by a fraction of a pixel at a drone triangle's size)."""
+    Through a distorting lens the amodal box bounds the triangles' edges projected through it at
+    EDGE_SAMPLES points each (distortion bends them); the areas count the pixel centres in the triangles
+    whose projected vertices are joined by straight edges."""
     tris = clip_near(tris_cam)
     if len(tris) == 0:
         return Silhouette(None, 0.0, 0, 1.0)
     pix = lens.project(tris.reshape(-1, 3)).reshape(-1, 3, 2)
-    (x0, y0), (x1, y1) = pix.reshape(-1, 2).min(axis=0), pix.reshape(-1, 2).max(axis=0)
+    outline = pix.reshape(-1, 2)
+    if lens.distorted:
+        t = np.linspace(0.0, 1.0, EDGE_SAMPLES)[:, None, None, None]
+        edges = tris + t * (np.roll(tris, -1, axis=1) - tris)  # (samples, M, 3, 3): points along every edge
+        outline = lens.project(edges.reshape(-1, 3))
+    (x0, y0), (x1, y1) = outline.min(axis=0), outline.max(axis=0)
     box = [float(x0 + 0.5), float(y0 + 0.5), float(x1 - x0), float(y1 - y0)]  # centre -> edge coordinates
     in_frame = _covered(pix, rows=(0, height - 1), cols=(0, width - 1))
     inside = 0 <= box[0] and 0 <= box[1] and box[0] + box[2] <= width and box[1] + box[3] <= height
