@@ -113,11 +113,11 @@ def test_lens_validation_needs_the_frame_inside_the_model(tmp_path):
     assert _resolved(tmp_path)["camera"]["lens"] is None
 
 
-# --- real renders: a wall and a floor (planes), a box, a sliding plate and a crossing quad ----------
+# --- real renders: a wall and a floor (planes), a box, a sliding plate, a crossing quad, the sky ------
 
 PLATE = (0.01, 0.8, 0.8)  # thin along its local x: flying along +x, it faces the camera
 BOX = ((-1.2, 5.0, 1.8), 0.6)  # centre, edge: above the horizon, clear of the floor line
-WALL_Y = 10.0
+WALL_Y, WALL_TOP = 10.0, 3.5  # above the wall: the sky (the world background)
 
 
 @pytest.fixture(scope="module", params=list(LENSES))
@@ -128,7 +128,7 @@ def lensed(request, tmp_path_factory):
         name=f"lens_{request.param}", frames=3, resolution=[W, H], render={"samples": 2},
         ground_truth={"supersample": SUPERSAMPLE[request.param]},
         scene={"kind": "empty", "objects": [
-            {"shape": "plane", "size": [30, 20, 0], "position": [0, WALL_Y, 1.5], "rotation": [90, 0, 0],
+            {"shape": "plane", "size": [30, 4, 0], "position": [0, WALL_Y, 1.5], "rotation": [90, 0, 0],
              "texture": "noise"},
             {"shape": "plane", "size": [30, 30, 0], "position": [0, 5, 0], "texture": "noise"},
             {"shape": "box", "size": [BOX[1]] * 3, "position": list(BOX[0])}]},
@@ -166,7 +166,7 @@ def analytic_hits(seq, lens, index, pixels):
     origin, direction = pose[:3, 3], rays @ pose[:3, :3].T  # world frame; t is the planar depth (ray z = 1)
     origin = np.broadcast_to(origin, direction.shape)
     big = 1e3
-    wall = _slab(origin, direction, np.array([-15, WALL_Y, -big]), np.array([15, WALL_Y + 1, big]))
+    wall = _slab(origin, direction, np.array([-15, WALL_Y, -big]), np.array([15, WALL_Y + 1, WALL_TOP]))
     floor = _slab(origin, direction, np.array([-15, -10, -1.0]), np.array([15, 20, 0.0]))
     centre, edge = np.array(BOX[0]), BOX[1]
     box = _slab(origin, direction, centre - edge / 2, centre + edge / 2)
@@ -206,11 +206,15 @@ def test_depth_and_masks_are_the_distorted_rays_point_samples(lensed):
         # within the change a 0.01 px shift of the ray makes; the planar depth is its z
         grid = np.stack(np.meshgrid(np.arange(W, dtype=float), np.arange(H, dtype=float)), -1).reshape(-1, 2)
         length = np.linalg.norm(opencv_rays(lens, grid), axis=1).reshape(H, W)
-        shift = np.max([np.abs(analytic_hits(seq, lens, index, grid + step)[0] * np.linalg.norm(
-            opencv_rays(lens, grid + step), axis=1) - (truth * length).reshape(-1)).reshape(H, W)
-            for step in ([0.01, 0], [0, 0.01])], axis=0)
-        assert (np.abs(radial - truth * length) <= 1e-5 * truth * length + shift)[analytic].all()
-        assert np.allclose(depth, radial / length, rtol=1e-6)
+        sky = ~np.isfinite(truth)
+        assert sky[analytic].sum() > 20 and (np.isinf(depth) == sky)[analytic].all() and np.isinf(radial[sky & analytic]).all()
+        finite = analytic & ~sky
+        with np.errstate(invalid="ignore"):
+            shift = np.max([np.abs(analytic_hits(seq, lens, index, grid + step)[0] * np.linalg.norm(
+                opencv_rays(lens, grid + step), axis=1) - (truth * length).reshape(-1)).reshape(H, W)
+                for step in ([0.01, 0], [0, 0.01])], axis=0)
+            assert (np.abs(radial - truth * length) <= 1e-5 * truth * length + shift)[finite].all()
+        assert np.allclose(depth[~sky], (radial / length)[~sky], rtol=1e-6)
         quad = ids == 1
         assert quad.sum() > 8 and (depth[quad] < truth[quad]).all()  # in front of what it hides
 
@@ -227,7 +231,8 @@ def test_rays_meet_the_floor_where_opencv_says_within_five_hundredths_of_a_pixel
     ids = read_mask16(out / "training" / "instance_masks" / seq.name / "frame_0001.png").reshape(-1)
     floor = sure & (surface == FLOOR) & (ids == 0)
     assert floor.sum() > 100
-    assert (np.abs(depth.reshape(-1) - truth) < np.abs(shifted - truth))[floor].all()
+    with np.errstate(invalid="ignore"):  # inf - inf on the sky
+        assert (np.abs(depth.reshape(-1) - truth) < np.abs(shifted - truth))[floor].all()
 
 
 @pytest.mark.render
@@ -267,14 +272,18 @@ def test_flow_is_the_rigid_motion_of_each_distorted_pixels_point_at_every_pixel(
                 continue
             exported = cv2.readOpticalFlow(str(out / "training" / product / seq.name / f"{name}.flo")).reshape(-1, 2)
             pose, there = seq.camera_pose(index), seq.camera_pose(to_index)
-            world = (rays * depth[:, None]) @ pose[:3, :3].T + pose[:3, 3]
+            sky = np.isinf(depth)
+            world = (rays * np.where(sky, 1.0, depth)[:, None]) @ pose[:3, :3].T + pose[:3, 3]
             for number, motion in seq.object_motions(index, to_index).items():
                 mine = objects == number
                 world[mine] = world[mine] @ motion[:3, :3].T + motion[:3, 3]
-            truth = opencv_project(lens, conventions.world_to_camera(there, world)) - grid
+            seen = conventions.world_to_camera(there, world)
+            seen[sky] = (rays[sky] @ pose[:3, :3].T) @ there[:3, :3]  # at infinity: the camera's rotation alone
+            truth = opencv_project(lens, seen) - grid
             error = np.linalg.norm(exported - truth, axis=1)
             speed = np.linalg.norm(truth, axis=1)
             assert speed[ids == 2].min() > 3 and speed[ids == 1].min() > 10  # px/frame: the plate, the quad
+            assert sky.sum() > 20 and speed[sky].min() > 0.2  # the camera turns
             assert error.max() < 0.05, f"{product} {name}: {error.max():.4f} px"
 
 
