@@ -19,6 +19,7 @@ from blendgen.formats.dpt import read_dpt
 from blendgen.formats.masks import read_mask16
 from blendgen.export.silhouettes import silhouette
 from blendgen.export.source import RenderedSequence
+from blendgen.exr import read_channels
 from blendgen.batch import resolve_batch
 from blendgen.lens import Lens, lens_problem
 from blendgen.recipe import RecipeError, resolve_recipe
@@ -125,7 +126,7 @@ def lensed(request, tmp_path_factory):
     folder = tmp_path_factory.mktemp(request.param)
     library = write_target_library(folder / "plate.blend", size=PLATE)
     recipe = tiny_recipe(
-        name=f"lens_{request.param}", frames=3, resolution=[W, H], render={"samples": 2},
+        name=f"lens_{request.param}", frames=3, resolution=[W, H], render={"samples": 2, "film_transparent": True},
         ground_truth={"supersample": SUPERSAMPLE[request.param]},
         scene={"kind": "empty", "objects": [
             {"shape": "plane", "size": [30, 4, 0], "position": [0, WALL_Y, 1.5], "rotation": [90, 0, 0],
@@ -358,3 +359,17 @@ def test_amodal_box_bounds_the_bent_edges(model):
     vertices = opencv_project(lens, corners)
     assert np.ptp(vertices[:, 1]) < exact[3] - 0.1  # the corners alone miss the bulge by more than 0.1 px
     assert np.abs(np.array(box) - exact).max() < 0.05
+
+
+@pytest.mark.render
+def test_the_image_is_rendered_through_the_same_lens(lensed):
+    """With a transparent film the image's alpha is the geometry's coverage: opaque where the pixel's ray
+    meets something, clear on the sky, wherever no edge lies within the pixel filter's reach."""
+    out, seq, lens = lensed
+    for index in range(seq.frame_count):
+        alpha = read_channels(seq.exr("left", index + 1))["beauty.Combined.A"]
+        _, surface, clear = sure_hits(seq, lens, index, step=1.1)  # no edge within the filter's 1.5 px square
+        ids = read_mask16(out / "training" / "instance_masks" / seq.name / f"{conventions.frame_name(index + 1)}.png")
+        clear &= cv2.dilate((ids == 1).astype(np.uint8), np.ones((5, 5), np.uint8)) == 0  # nor the quad's edges
+        sky = surface == -1
+        assert (sky & clear).sum() > 50 and (alpha[sky & clear] == 0).all() and (alpha[~sky & clear] == 1).all()
