@@ -4,8 +4,8 @@ A lens maps camera-frame points (OpenCV axes) to pixels exactly as ``cv2.project
 distortion (k1, k2, p1, p2, k3)) or ``cv2.fisheye.projectPoints`` (``fisheye``, equidistant, (k1, k2, k3, k4))
 do with the intrinsics K (pixel centres at integer coordinates, conventions "Image coordinates"); no lens
 (``pinhole``) is the ideal camera ``conventions.project``. ``rays`` inverts it: the camera-frame direction,
-scaled to z = 1, of the ray through a pixel, by Newton's method (NEWTON_STEPS fixed steps, so the renderer's
-OSL camera, blendgen/blender/lens_camera.py, takes the same ones). Every exporter projects and unprojects
+scaled to z = 1, of the ray through a pixel, by Newton's method (the renderer's OSL camera,
+blendgen/blender/lens_camera.py, iterates the same way, in float32). Every exporter projects and unprojects
 through a Lens, so the ground truth of a distorted image is the point sample along each distorted pixel's ray.
 """
 
@@ -19,7 +19,8 @@ import numpy as np
 from blendgen.conventions import focal_length_px, intrinsics, pixel_rays, project, supersampled_intrinsics
 
 MODELS = {"brown_conrady": ("k1", "k2", "p1", "p2", "k3"), "fisheye": ("k1", "k2", "k3", "k4")}  # OpenCV order
-NEWTON_STEPS = 20
+NEWTON_STEPS = 20  # at most; NumPy stops once every step is below CONVERGED_STEP (the shader takes all)
+CONVERGED_STEP = 1e-13  # normalised coordinates
 CONVERGED_PX = 1e-6  # validation: the largest reprojection residual of an unprojected pixel
 
 
@@ -122,7 +123,10 @@ def _newton_fisheye(theta_d: np.ndarray, k) -> np.ndarray:
     for _ in range(NEWTON_STEPS):
         t2 = theta * theta
         slope = 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])))
-        theta = theta - (_fisheye_theta_d(theta, k) - theta_d) / slope
+        step = (_fisheye_theta_d(theta, k) - theta_d) / slope
+        theta = theta - step
+        if not np.abs(step).max(initial=0.0) > CONVERGED_STEP:  # NaN goes on (and fails validation)
+            break
     return theta
 
 
@@ -141,7 +145,10 @@ def _newton_brown_conrady(d: np.ndarray, coefficients) -> np.ndarray:
         b = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y  # d fx / dy = d fy / dx
         c = radial + 2 * y * y * dradial + 6 * p1 * y + 2 * p2 * x  # d fy / dy
         det = a * c - b * b
-        x, y = x - (c * fx - b * fy) / det, y - (a * fy - b * fx) / det
+        step_x, step_y = (c * fx - b * fy) / det, (a * fy - b * fx) / det
+        x, y = x - step_x, y - step_y
+        if not max(np.abs(step_x).max(initial=0.0), np.abs(step_y).max(initial=0.0)) > CONVERGED_STEP:
+            break
     return np.stack([x, y], axis=-1)
 
 
