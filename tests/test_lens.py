@@ -16,7 +16,9 @@ import pytest
 from blendgen import conventions
 from blendgen.formats.calibration import calibration_text, read_calibration
 from blendgen.formats.dpt import read_dpt
-from blendgen.formats.masks import read_mask16
+from blendgen.export.samples import read_samples
+from blendgen.formats.masks import read_mask8, read_mask16
+from blendgen.formats.pfm import read_pfm
 from blendgen.export.silhouettes import silhouette
 from blendgen.export.source import RenderedSequence
 from blendgen.exr import read_channels
@@ -27,6 +29,7 @@ from conftest import blendgen, tiny_recipe, write_recipe
 from targets import write_target_library
 
 SUPERSAMPLE = {"brown_conrady": 1, "fisheye": 3}  # the fisheye's labels come from its super-resolved render
+BASELINE = {"brown_conrady": 0.6, "fisheye": None}  # the Brown–Conrady camera is a stereo pair
 LENSES = {
     "brown_conrady": {"model": "brown_conrady", "k1": -0.25, "k2": 0.08, "p1": 0.002, "p2": -0.003, "k3": -0.01},
     "fisheye": {"model": "fisheye", "k1": 0.05, "k2": -0.02, "k3": 0.01, "k4": -0.002},
@@ -105,8 +108,11 @@ def test_lens_validation_needs_the_frame_inside_the_model(tmp_path):
     wide = Lens(conventions.intrinsics(W, H, 24.0), "fisheye", (0.0, 0.0, 0.0, 0.0))  # 95 deg at the corners
     assert "within 90 deg" in lens_problem(wide, W, H)
     assert lens_problem(Lens(conventions.intrinsics(W, H, 24.0), "fisheye", (0.05, 0.0, 0.0, 0.0)), W, H) is None
-    with pytest.raises(RecipeError, match="camera.lens: expected no lens on a stereo camera"):
-        _resolved(tmp_path, baseline=0.1, lens=LENSES["fisheye"])
+    stereo = _resolved(tmp_path, baseline=0.1, lens=LENSES["fisheye"])
+    assert stereo["outputs"]["disparity"] and not stereo["outputs"]["stereo_matching"]
+    with pytest.raises(RecipeError, match="outputs.stereo_matching: expected false with camera.lens"):
+        resolve_recipe(tiny_recipe(name="sgbm", camera={"fov": 70, "baseline": 0.1, "lens": LENSES["fisheye"]},
+                                   outputs={"stereo_matching": True}), tmp_path / "sgbm.yaml", {})
     with pytest.raises(RecipeError, match="render.device: expected cpu with camera.lens"):
         resolve_recipe(tiny_recipe(name="gpu", camera={"fov": 70, "baseline": None, "lens": LENSES["fisheye"]},
                                    render={"device": "gpu"}), tmp_path / "gpu.yaml", {})
@@ -133,7 +139,8 @@ def lensed(request, tmp_path_factory):
              "texture": "noise"},
             {"shape": "plane", "size": [30, 30, 0], "position": [0, 5, 0], "texture": "noise"},
             {"shape": "box", "size": [BOX[1]] * 3, "position": list(BOX[0])}]},
-        camera={"fov": 80, "baseline": None, "lens": LENSES[request.param], "look_at": [0, WALL_Y, 1.5],
+        camera={"fov": 80, "baseline": BASELINE[request.param], "lens": LENSES[request.param],
+                "look_at": [0, WALL_Y, 1.5],
                 "flight": {"points": [[0, 0, 1.5], [0.3, 0.1, 1.6]], "smooth": False}},
         drones=[{"name": "quad", "model": "large_quad", "rpm": 9000,
                  "flight": {"points": [[-0.6, 1.6, 1.8], [0.6, 1.6, 1.8]], "smooth": False}},
@@ -159,10 +166,10 @@ def _slab(origin, direction, lo, hi):
 WALL, FLOOR, CUBE, PLATE_FACE = range(4)  # the analytic surfaces; the plate is object 2, the rest the scene (0)
 
 
-def analytic_hits(seq, lens, index, pixels):
+def analytic_hits(seq, lens, index, pixels, view="left"):
     """(planar depth, surface: WALL .. PLATE_FACE, -1 = none) of the rays through ``pixels`` (N,2) at frame
     ``index``: the wall, the floor, the box and the plate, in closed form."""
-    pose = seq.camera_pose(index)
+    pose = seq.camera_pose(index, view)
     rays = opencv_rays(lens, pixels)
     origin, direction = pose[:3, 3], rays @ pose[:3, :3].T  # world frame; t is the planar depth (ray z = 1)
     origin = np.broadcast_to(origin, direction.shape)
@@ -208,7 +215,8 @@ def test_depth_and_masks_are_the_distorted_rays_point_samples(lensed):
         grid = np.stack(np.meshgrid(np.arange(W, dtype=float), np.arange(H, dtype=float)), -1).reshape(-1, 2)
         length = np.linalg.norm(opencv_rays(lens, grid), axis=1).reshape(H, W)
         sky = ~np.isfinite(truth)
-        assert sky[analytic].sum() > 20 and (np.isinf(depth) == sky)[analytic].all() and np.isinf(radial[sky & analytic]).all()
+        assert sky[analytic].sum() > 20 and (np.isinf(depth) == sky)[analytic].all()
+        assert np.isinf(radial[sky & analytic]).all()
         finite = analytic & ~sky
         with np.errstate(invalid="ignore"):
             shift = np.max([np.abs(analytic_hits(seq, lens, index, grid + step)[0] * np.linalg.norm(
@@ -289,7 +297,6 @@ def test_flow_is_the_rigid_motion_of_each_distorted_pixels_point_at_every_pixel(
 
 
 def read_samples_objects(seq, index):
-    from blendgen.export.samples import read_samples
     return read_samples(seq, "left", index, with_flow=False)[0].objects.reshape(-1)
 
 
@@ -373,3 +380,50 @@ def test_the_image_is_rendered_through_the_same_lens(lensed):
         clear &= cv2.dilate((ids == 1).astype(np.uint8), np.ones((5, 5), np.uint8)) == 0  # nor the quad's edges
         sky = surface == -1
         assert (sky & clear).sum() > 50 and (alpha[sky & clear] == 0).all() and (alpha[~sky & clear] == 1).all()
+
+
+@pytest.mark.render
+def test_stereo_disparity_and_occlusions_through_the_lens(lensed):
+    """Disparity is that of the undistorted rectified pair, f B / Z; a left pixel's point is occluded in the
+    right view when the right camera's ray to it meets the scene first (closed form), out of frame when
+    it projects (cv2.projectPoints) outside the right image."""
+    out, seq, lens = lensed
+    if not seq.stereo:
+        pytest.skip("a mono lens")
+    baseline = seq.metadata["baseline"]
+    grid = np.stack(np.meshgrid(np.arange(W, dtype=float), np.arange(H, dtype=float)), -1).reshape(-1, 2)
+    rays = opencv_rays(lens, grid)
+    for index in range(seq.frame_count):
+        name = conventions.frame_name(index + 1)
+        depth = read_dpt(out / "training" / "depth" / seq.name / f"{name}.dpt")
+        disparity = read_pfm(out / "training" / "disparities_pfm" / seq.name / f"{name}.pfm")
+        sky = np.isinf(depth)
+        assert np.allclose(disparity[~sky], lens.K[0, 0] * baseline / depth[~sky], rtol=1e-6)
+        assert (disparity[sky] == 0).all()
+        truth, surface, sure = (a.reshape(-1) for a in sure_hits(seq, lens, index))
+        ids = read_mask16(out / "training" / "instance_masks" / seq.name / f"{name}.png")
+        quad_left = cv2.dilate((ids == 1).astype(np.uint8), np.ones((3, 3), np.uint8)).reshape(-1) > 0
+        finite = np.isfinite(truth)  # the sky's points are not tested here
+        world = (rays * np.where(finite, truth, 1.0)[:, None]) @ seq.camera_pose(index)[:3, :3].T
+        point = conventions.world_to_camera(seq.camera_pose(index, "right"), world + seq.camera_pose(index)[:3, 3])
+        landing = opencv_project(lens, point)
+        seen_depth, seen_surface = analytic_hits(seq, lens, index, landing, view="right")
+        visible = (seen_surface == surface) & np.isclose(seen_depth, point[:, 2], rtol=1e-6)
+        outside = (landing[:, 0] < -0.5) | (landing[:, 0] > W - 0.5) | (landing[:, 1] < -0.5) | (
+            landing[:, 1] > H - 0.5)
+        # sure: an analytic point whose landing is at least a pixel from any edge of the right view, the quad's
+        # included (the z-test looks at the 2x2 pixel centres around the landing point)
+        calm = np.ones(len(grid), bool)
+        for offset in ([1.0, 0], [-1.0, 0], [0, 1.0], [0, -1.0], [1, 1], [1, -1], [-1, 1], [-1, -1]):
+            calm &= analytic_hits(seq, lens, index, landing + offset, view="right")[1] == seen_surface
+        right_quad = seq.object_tables[0][read_samples(seq, "right", index, with_flow=False)[0].objects] == 1
+        near_quad = cv2.dilate(right_quad.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+        lands_near_quad = near_quad[np.clip(np.round(landing[:, 1]), 0, H - 1).astype(int),
+                                    np.clip(np.round(landing[:, 0]), 0, W - 1).astype(int)]
+        margin = (np.abs(landing[:, 0] + 0.5) > 1) & (np.abs(landing[:, 0] - W + 0.5) > 1)
+        keep = sure & finite & ~quad_left & calm & ~lands_near_quad & margin
+        occluded = read_mask8(out / "training" / "occlusions_stereo" / seq.name / f"{name}.png").reshape(-1)
+        out_of_frame = read_mask8(out / "training" / "outofframe" / seq.name / f"{name}.png").reshape(-1)
+        assert keep.sum() > 0.4 * W * H and (~visible & ~outside)[keep].sum() > 10 and outside[keep].sum() > 10
+        assert (out_of_frame[keep] == outside[keep]).all()
+        assert (occluded[keep] == (~visible & ~outside)[keep]).all()

@@ -20,7 +20,7 @@ from blendgen.export.corridor import corridor_csv
 from blendgen.export.disparity import disparity_range, ground_truth_disparity, matched_disparity
 from blendgen.export.files import place_rgb_png, write_npy, write_text
 from blendgen.export.final import final_jobs
-from blendgen.export.flow import known_flow
+from blendgen.export.flow import known_flow, reprojected_flow
 from blendgen.export.localisation import localisation_csv
 from blendgen.export.mot import sequence_folder, write_mot
 from blendgen.export.objects import frame_records, labels_document, labels_json
@@ -151,8 +151,19 @@ def _write_forward_geometry(out: _Layout, seq: RenderedSequence, flags: dict, in
         write_kitti_disparity(out.training("disparities_kitti_next", number, ".png"), next_disparity)
 
 
-def _write_stereo_occlusions(out: _Layout, frame_number: int, frame: _Frame, K: np.ndarray, baseline: float) -> None:
-    occluded, out_of_frame = stereo_occlusions(frame.left.depth, frame.right_depth, float(K[0, 0]), baseline)
+def _write_stereo_occlusions(out: _Layout, seq: RenderedSequence, index: int, frame: _Frame) -> None:
+    """Left pixels hidden in the right view, and those out of its frame. Through a distorting lens a point
+    does not stay on its row: it is reprojected into the right camera (the flow occlusions' z-test)."""
+    lens, here = seq.lens("left"), frame.left
+    if lens.distorted:
+        pose, right = seq.camera_pose(index, "left"), seq.camera_pose(index, "right")
+        z = moved_depth(here.depth, here.objects, seq.rays("left"), pose, right, {})
+        landing = reprojected_flow(here.depth, here.objects, lens, seq.rays("left"), pose, right, {})
+        occluded, out_of_frame = flow_occlusions(landing, z, frame.right_depth)
+    else:
+        occluded, out_of_frame = stereo_occlusions(here.depth, frame.right_depth, float(lens.K[0, 0]),
+                                                   seq.metadata["baseline"])
+    frame_number = index + 1
     write_mask8(out.training("occlusions_stereo", frame_number, ".png"), occluded)
     write_mask8(out.training("outofframe", frame_number, ".png"), out_of_frame)
 
@@ -226,7 +237,7 @@ def _frame_jobs(out, seq, flags, index, current: _Frame, previous: _Frame | None
     baseline = seq.metadata["baseline"]
     if seq.stereo and flags["disparity"]:
         jobs += [partial(_write_true_disparities, out, frame, current.left.depth, K, baseline),
-                 partial(_write_stereo_occlusions, out, frame, current, K, baseline)]
+                 partial(_write_stereo_occlusions, out, seq, index, current)]
     if following is not None and (flags["flow"] or seq.stereo and flags["disparity"]):
         jobs.append(partial(_write_forward_geometry, out, seq, flags, index, current, following))
     if seq.stereo and flags["stereo_matching"]:

@@ -433,8 +433,8 @@ def finish_recipe(out, given, path, ctx):
         out["resolution"] = list(preset.get("resolution", DEFAULT_RESOLUTION))
     stereo = camera["baseline"] is not None
     for key in STEREO_OUTPUTS:
-        if out["outputs"][key] is None:
-            out["outputs"][key] = stereo
+        if out["outputs"][key] is None:  # SGBM matches rows: not those of a distorted pair
+            out["outputs"][key] = stereo and not (key == "stereo_matching" and camera["lens"] is not None)
         elif out["outputs"][key] and not stereo:
             raise ctx.fail(("outputs", key), "expected false for a mono camera (camera.baseline "
                            "is null), got true")
@@ -443,13 +443,14 @@ def finish_recipe(out, given, path, ctx):
 
 
 def _check_lens(out, ctx):
-    """A lens must image the whole frame (blendgen.lens.lens_problem), on the CPU, for a mono camera."""
+    """A lens must image the whole frame (blendgen.lens.lens_problem), on the CPU; a stereo pair with a lens
+    gets no SGBM disparity."""
     camera = out["camera"]
     if camera["lens"] is None:
         return
-    if camera["baseline"] is not None:
-        raise ctx.fail(("camera", "lens"), "expected no lens on a stereo camera (camera.baseline "
-                       f"{camera['baseline']:g}): distorted stereo pairs are not supported yet")
+    if out["outputs"]["stereo_matching"]:
+        raise ctx.fail(("outputs", "stereo_matching"), "expected false with camera.lens (SGBM matches the rows "
+                       "of an undistorted pair; a distorted pair's points leave their rows), got true")
     if out["render"]["device"] != "cpu":
         raise ctx.fail(("render", "device"), "expected cpu with camera.lens (Cycles runs the custom OSL "
                        f"camera of a lens on the CPU), got {out['render']['device']!r}")
