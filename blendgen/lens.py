@@ -65,7 +65,8 @@ class Lens:
         return np.asarray(xy, dtype=float)
 
     def project(self, points_cam: np.ndarray) -> np.ndarray:
-        """Camera-frame points (N,3) -> pixel coordinates (N,2); NaN for points not in front (z <= 0)."""
+        """Camera-frame points (N,3) -> pixel coordinates (N,2); through a distorting lens NaN for points
+        not in front (z <= 0), which its model does not image."""
         points = np.asarray(points_cam, dtype=float)
         if not self.distorted:
             return project(self.K, points)
