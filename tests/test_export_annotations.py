@@ -126,7 +126,8 @@ def test_splits_and_outputs_flags():
     assert split_sequences(list("gfedcba")) == {"train": list("acdef"), "val": ["b", "g"]}
     metadata = {"recipe": {"outputs": {"radial_depth": False, "coco": True, "masks": False, "mot": False}}}
     assert resolve_outputs(metadata, {"mot": True}) == {**resolve_outputs({}), "radial_depth": False}
-    assert all(resolve_outputs({}).values())
+    defaults = resolve_outputs({})
+    assert not defaults.pop("preview") and all(defaults.values())  # every product but the opt-in preview
     with pytest.raises(ValueError, match="unknown outputs"):
         resolve_outputs({}, {"sgbm": True})
 

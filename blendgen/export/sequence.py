@@ -20,7 +20,7 @@ from blendgen.export.corridor import corridor_csv
 from blendgen.export.disparity import disparity_range, ground_truth_disparity, matched_disparity
 from blendgen.export.files import place_rgb_png, write_npy, write_text
 from blendgen.export.final import FinalPass
-from blendgen.export.flow import known_flow
+from blendgen.export.flow import known_flow, reprojected_flow
 from blendgen.export.localisation import localisation_csv
 from blendgen.export.mot import sequence_folder, write_mot
 from blendgen.export.objects import frame_records, labels_document, labels_json
@@ -33,6 +33,7 @@ from blendgen.export.source import RenderedSequence
 from blendgen.export.spring import SpringLayout, link_spring_tree
 from blendgen.export.superres import all_subsamples, superres_jobs
 from blendgen.export.visdrone import visdrone_text
+from blendgen.formats.calibration import write_calibration
 from blendgen.formats.cam import write_cam
 from blendgen.formats.dpt import write_dpt
 from blendgen.formats.flo import write_flo
@@ -60,6 +61,7 @@ class _Layout:
         self.root, self.sequence = root, sequence
         self.spring = SpringLayout(root, sequence)
         self.labels = root / "training" / "objects" / f"{sequence}.json"
+        self.calibration = root / "training" / "calibration" / f"{sequence}.yaml"
         self.corridor = root / "training" / "corridor" / f"{sequence}.csv"
         self.mot = sequence_folder(root / "mot", sequence)
         self.visdrone = root / "visdrone" / f"{sequence}.txt"
@@ -73,8 +75,8 @@ class _Layout:
         """Every file and folder (or link) of this sequence's export that exists (COCO, YOLO and torchvision/
         span the dataset)."""
         folders = [p for p in (self.root / "training").glob(f"*/{self.sequence}") if p.is_dir() or p.is_symlink()]
-        files = [self.labels, self.corridor, self.mot, self.visdrone, self.localisation, self.spring.folder,
-                 self.video]
+        files = [self.labels, self.calibration, self.corridor, self.mot, self.visdrone, self.localisation,
+                 self.spring.folder, self.video]
         return sorted(folders) + [p for p in files if p.exists() or p.is_symlink()]
 
 
@@ -112,7 +114,7 @@ def _write_invalid(path: Path, forward: np.ndarray) -> None:
 def _moved_depth(seq: RenderedSequence, frame: _Frame, index: int, to_index: int) -> np.ndarray:
     """Depth at ``to_index`` of the frame's surface points, moved with their parts (occlusion.moved_depth)."""
     here = frame.left
-    return moved_depth(here.depth, here.objects, seq.K("left"), seq.camera_pose(index), seq.camera_pose(to_index),
+    return moved_depth(here.depth, here.objects, seq.rays("left"), seq.camera_pose(index), seq.camera_pose(to_index),
                        seq.object_motions(index, to_index))
 
 
@@ -151,14 +153,25 @@ def _write_forward_geometry(out: _Layout, seq: RenderedSequence, flags: dict, in
         write_kitti_disparity(out.training("disparities_kitti_next", number, ".png"), next_disparity)
 
 
-def _write_stereo_occlusions(out: _Layout, frame_number: int, frame: _Frame, K: np.ndarray, baseline: float) -> None:
-    occluded, out_of_frame = stereo_occlusions(frame.left.depth, frame.right_depth, float(K[0, 0]), baseline)
+def _write_stereo_occlusions(out: _Layout, seq: RenderedSequence, index: int, frame: _Frame) -> None:
+    """Left pixels hidden in the right view, and those out of its frame. Through a distorting lens a point
+    does not stay on its row: it is reprojected into the right camera (the flow occlusions' z-test)."""
+    lens, here = seq.lens("left"), frame.left
+    if lens.distorted:
+        pose, right = seq.camera_pose(index, "left"), seq.camera_pose(index, "right")
+        z = moved_depth(here.depth, here.objects, seq.rays("left"), pose, right, {})
+        landing = reprojected_flow(here.depth, here.objects, lens, seq.rays("left"), pose, right, {})
+        occluded, out_of_frame = flow_occlusions(landing, z, frame.right_depth)
+    else:
+        occluded, out_of_frame = stereo_occlusions(here.depth, frame.right_depth, float(lens.K[0, 0]),
+                                                   seq.metadata["baseline"])
+    frame_number = index + 1
     write_mask8(out.training("occlusions_stereo", frame_number, ".png"), occluded)
     write_mask8(out.training("outofframe", frame_number, ".png"), out_of_frame)
 
 
-def _write_radial_depth(path: Path, planar: np.ndarray, K: np.ndarray) -> None:
-    write_dpt(path, depth_products.radial_depth(planar, K))
+def _write_radial_depth(path: Path, planar: np.ndarray, rays: np.ndarray) -> None:
+    write_dpt(path, depth_products.radial_depth(planar, rays))
 
 
 def _write_true_disparities(out: _Layout, frame: int, planar: np.ndarray, K: np.ndarray, baseline: float) -> None:
@@ -221,11 +234,12 @@ def _frame_jobs(out, seq, flags, final: FinalPass, index, current: _Frame, previ
         jobs += [partial(write_dpt, out.training("depth", frame, ".dpt"), current.left.depth),
                  partial(write_cam, out.training("camdata_left", frame, ".cam"), K, seq.camera_pose(index))]
     if flags["radial_depth"]:
-        jobs.append(partial(_write_radial_depth, out.training("depth_radial", frame, ".dpt"), current.left.depth, K))
+        jobs.append(partial(_write_radial_depth, out.training("depth_radial", frame, ".dpt"), current.left.depth,
+                            seq.rays("left")))
     baseline = seq.metadata["baseline"]
     if seq.stereo and flags["disparity"]:
         jobs += [partial(_write_true_disparities, out, frame, current.left.depth, K, baseline),
-                 partial(_write_stereo_occlusions, out, frame, current, K, baseline)]
+                 partial(_write_stereo_occlusions, out, seq, index, current)]
     if following is not None and (flags["flow"] or seq.stereo and flags["disparity"]):
         jobs.append(partial(_write_forward_geometry, out, seq, flags, index, current, following))
     if seq.stereo and flags["stereo_matching"]:
@@ -285,7 +299,7 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
                 scales.append(FlowScale())
                 submitted.append(pool.submit(scales[-1].add, current.left.forward))
             records += frame_records(seq.metadata["frames"][index], seq.drones(), current.ids,
-                                     meshes, seq.K("left"), width, height)
+                                     meshes, seq.lens("left"), width, height)
             for future in pending:
                 future.result()  # re-raises a failed write
             if pending:
@@ -309,6 +323,8 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
         link_spring_tree(seq, out.spring, out.training)
     labels = labels_document(seq.name, width, height, seq.metadata["fps"], seq.frame_count, records)
     write_text(out.labels, labels_json(labels))
+    write_calibration(out.calibration, seq.lens("left"), width, height,
+                      seq.metadata["baseline"] if seq.stereo else None)
     clean = [out.training("clean", frame, ".png") for frame in range(1, seq.frame_count + 1)]
     if flags["mot"]:
         write_mot(out.mot, labels, clean)
