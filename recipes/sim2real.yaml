@@ -1,26 +1,46 @@
-# The sim-to-real benchmark's training set (benchmarks/sim2real.py, docs/sim2real.md): drones and birds
-# seen from the ground against the sky (three drones and two birds a frame), as surveillance cameras see them. Domain-randomised: sun,
-# camera pointing and focal length, drone designs and colours, bird species, distances of 12-110 m (objects of about 4-60 px).
-# Frames are 320 x 256 at the angular resolution of a 640-pixel camera of 20-56 deg field of view, so
+# The sim-to-real benchmark's training set (benchmarks/sim2real.py, docs/sim2real.md), the variant that
+# scored best on real footage: drones and birds seen from the ground against the sky, as surveillance
+# cameras see them, three drones and two birds a frame. Domain-randomised: worlds (tree-lined landscapes
+# under clouds and haze, fields, HDRI skies), sun, camera pointing and focal length, the airframes of
+# real footage (F450, Phantom-, Mavic-, Matrice-class, toy quads) in real colours, bird species with dark
+# plumage, distances of 12-110 m (objects of about 4-60 px), and a real camera: a short shutter, auto
+# exposure on the bright sky (backlit flyers come out dark), vignetting, shot and read noise, white
+# balance, JPEG. Frames are 320 x 256 at the angular resolution of a 640-pixel camera of 24-60 deg, so
 # objects have the pixel sizes of real 640 x 512 footage (the detector trains on them at native scale).
-#   blendgen batch recipes/sim2real.yaml --count 48 --seed 0 -o out/sim2real/dataset
+#   blendgen batch recipes/sim2real.yaml --count 32 --seed 0 -o out/sim2real/dataset
 name: s2r
 fps: 2                      # frames half a second apart: the flyers move between them
 frames: 3
 resolution: [320, 256]
 scene:
-  kind: field
-  sun_elevation: {range: [8, 65]}
-  sun_azimuth: {range: [0, 360]}
-  ground_size: 3000
+  choice:                   # the worlds of real drone footage: tree lines, fields, hills, clouds, haze
+    - kind: landscape
+      time_of_day: {range: [7.5, 17.5]}
+      ground: {choice: [field, grass, meadow, soil]}
+      relief: {range: [5, 60]}
+      trees:
+        - {species: leafless, layout: line, count: 60, distance: {range: [80, 200]}, azimuth: {range: [0, 360]}, length: 600, depth: 8, height: [10, 20]}
+        - {species: {choice: [leafless, conifer, broadleaf]}, layout: forest, count: 300, distance: {range: [150, 400]}, azimuth: {range: [0, 360]}, length: 1000, depth: 150}
+        - {species: leafless, layout: scattered, count: 25, distance: 50, depth: 250, height: [8, 16]}
+      clouds: {cover: {range: [0, 0.9]}, kind: {choice: [cumulus, stratocumulus, cirrus, overcast]}}
+      haze: {visibility: {range: [3000, 30000]}}
+    - kind: field
+      sun_elevation: {range: [8, 65]}
+      sun_azimuth: {range: [0, 360]}
+      ground_size: 3000
+      clouds: {cover: {range: [0, 0.8]}, kind: {choice: [cumulus, stratocumulus, cirrus]}}
+      haze: {visibility: {range: [3000, 30000]}}
+    - {kind: field, hdri: {choice: [forest, city, courtyard, sunrise, sunset]}, hdri_rotation: {range: [0, 360]}, ground_size: 3000}
 camera:
   fov: {range: [12, 30]}    # a 640-pixel camera of 24-60 deg, cropped to its central 320 pixels
   position: [0, 0, 1.5]
   rotation: [{range: [91, 104]}, 0, {range: [0, 360]}]   # level to 14 deg up, any heading
 drones:
   - name: d1
-    model: {choice: [camera_quad, large_quad, hexacopter, micro_quad, racer_250, random]}
-    color: {choice: [[0.9, 0.9, 0.9], [0.12, 0.12, 0.12], [0.8, 0.1, 0.1], [0.5, 0.5, 0.5]]}
+    model: {choice: [f450, f450, camera_quad, mavic, hubsan_x4, large_quad, random]}
+    color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.3, 0.3, 0.32], [0.8, 0.1, 0.1]]}
+    accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04], [0.3, 0.3, 0.3]]}
+    material: {choice: [plastic, matte, carbon]}
     flight:
       encounter:
         choice:             # a box of half-width `extent` around a point `distance` m along the view
@@ -28,8 +48,10 @@ drones:
           - {kind: random, distance: {range: [25, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
           - {kind: random, distance: {range: [50, 110]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
   - name: d2
-    model: {choice: [camera_quad, large_quad, hexa_900, fixed_wing, random]}
-    color: {choice: [[0.9, 0.9, 0.9], [0.12, 0.12, 0.12], [0.6, 0.6, 0.62]]}
+    model: {choice: [f450, camera_quad, matrice, hexa_900, mavic, fixed_wing, random]}
+    color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.3, 0.3, 0.32]]}
+    accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04]]}
+    material: {choice: [plastic, matte, carbon]}
     flight:
       encounter:
         choice:             # a box of half-width `extent` around a point `distance` m along the view
@@ -37,8 +59,9 @@ drones:
           - {kind: random, distance: {range: [25, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
           - {kind: random, distance: {range: [50, 110]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
   - name: d3
-    model: {choice: [camera_quad, large_quad, hexacopter, random]}
-    color: {choice: [[0.9, 0.9, 0.9], [0.12, 0.12, 0.12], [0.8, 0.1, 0.1]]}
+    model: {choice: [f450, camera_quad, mavic, matrice, hexacopter, random]}
+    color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.8, 0.1, 0.1]]}
+    accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04]]}
     flight:
       encounter:
         choice:             # a box of half-width `extent` around a point `distance` m along the view
@@ -48,6 +71,7 @@ drones:
 birds:
   - name: b1
     model: {choice: [pigeon, gull, swallow, raptor, sparrow]}
+    color: {choice: [null, [0.03, 0.03, 0.035], [0.08, 0.08, 0.09], [0.2, 0.17, 0.14]]}  # crows, jackdaws, starlings
     flight:
       encounter:
         choice:             # a box of half-width `extent` around a point `distance` m along the view
@@ -56,12 +80,23 @@ birds:
           - {kind: random, distance: {range: [50, 110]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
   - name: b2
     model: {choice: [pigeon, gull, swallow, raptor, sparrow]}
+    color: {choice: [null, [0.03, 0.03, 0.035], [0.08, 0.08, 0.09], [0.2, 0.17, 0.14]]}  # crows, jackdaws, starlings
     flight:
       encounter:
         choice:             # a box of half-width `extent` around a point `distance` m along the view
           - {kind: random, distance: {range: [12, 25]}, lateral: {range: [-1, 1]}, height: {range: [-0.6, 0.6]}, extent: 0.6, speed: 2}
           - {kind: random, distance: {range: [25, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
           - {kind: random, distance: {range: [50, 110]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
-render: {samples: 8}
+render:
+  samples: 8
+  view_transform: {choice: [Standard, AgX, Filmic]}
+  final: {enabled: true, shutter: {range: [0.02, 0.07]}, exposure_jitter: 0.2}  # 1/100 to 1/30 s at 2 fps: propellers blur into discs
+  sensor:                   # a surveillance camera: auto exposure on the bright sky (backlit flyers come out dark)
+    enabled: true
+    exposure: {mode: auto, metering: mean, target: {range: [0.25, 0.45]}, speed: 0.5}
+    vignetting: {model: cos4}
+    noise: {full_well: {range: [30000, 80000]}, iso: {choice: [100, 200]}, read_noise: 2}
+    white_balance: {temperature: {range: [4300, 6500]}}   # below daylight's 6500 K: the bluer skies of real footage
+    compression: {codec: jpeg, quality: {range: [70, 95]}}
 outputs: {flow: false, backward_flow: false, depth: false, radial_depth: false, mot: false, visdrone: false,
           localisation: false, torchvision: false}

@@ -6,14 +6,18 @@ import math
 import cv2
 import numpy as np
 import pytest
+import yaml
 
+from blendgen.batch import is_batch, resolve_batch
 from blendgen.exr import read_passes
 from blendgen.recipe import RecipeError, load_recipe
 from blendgen.recipe.schema import sun_position
 from conftest import REPO, blendgen, load_metadata, tiny_recipe, write_recipe
 
-# batch.yaml is a batch template (expanded by `blendgen batch`), not a sequence recipe
-EXAMPLES = sorted(p for p in (REPO / "recipes").glob("*.yaml") if p.stem != "batch")
+# batch recipes (batch.yaml, sim2real.yaml) are templates expanded by `blendgen batch`, not sequence recipes
+RECIPES = sorted((REPO / "recipes").glob("*.yaml"))
+BATCHES = [p for p in RECIPES if is_batch(yaml.safe_load(p.read_text()))]
+EXAMPLES = [p for p in RECIPES if p not in BATCHES]
 TINY = ("--frames", "2", "--resolution", "80x60", "--samples", "2", "--no-export")
 
 
@@ -34,6 +38,11 @@ def scene_recipe(tmp_path, scene, **changes):
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
 def test_example_recipe_validates(path):
     load_recipe(path)
+
+
+@pytest.mark.parametrize("path", BATCHES, ids=[p.stem for p in BATCHES])
+def test_example_batch_recipe_validates(path):
+    assert len(resolve_batch(path, 8, 0)) == 8
 
 
 @pytest.mark.render
