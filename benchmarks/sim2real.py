@@ -58,6 +58,8 @@ def parse_args():
                         help="how many times the object the real boxes are (3: real_drones_dev's loose boxes)")
     parser.add_argument("--reference-train", type=Path, metavar="DIR",
                         help="a real YOLO set to train the reference on (default: the first --real, by clip folds)")
+    parser.add_argument("--no-reference", action="store_true",
+                        help="skip the real-trained references (they depend on the real set and the seed alone)")
     parser.add_argument("--epochs", type=int, default=30, help="crop-classifier epochs")
     parser.add_argument("--detector", action="store_true", help="also train and score the YOLO detector")
     parser.add_argument("--detector-epochs", type=int, default=30)
@@ -112,6 +114,8 @@ def proxy(args, synthetic, reals, seconds) -> dict:
                                                 train_crops.object_px)["crops"],
            "synthetic": {name: classification_scores(cnn.predict(model, c), c.labels, c.object_px)
                          for name, c in real_crops.items()}}
+    if args.no_reference:
+        return out
     start = time.perf_counter()
     if args.reference_train:
         reference_crops = cut_crops(read_yolo_set(args.reference_train), box_padding=args.real_box_padding,
@@ -164,6 +168,8 @@ def summary(result: dict) -> dict:
     detector AP@0.1 >= 0.5 for drones and >= 0.9 x the real-trained detector's (Wisniewski et al. 2024:
     0.970 / 0.978 on MAV-Vid)."""
     real = next(iter(result["real_sets"]))
+    if "reference" not in result["proxy"]:
+        return {"real_set": real, "proxy": result["proxy"]["synthetic"][real]}
     synthetic, reference = result["proxy"]["synthetic"][real], result["proxy"]["reference"][real]
     out = {"real_set": real, "proxy_accuracy": synthetic["accuracy"], "proxy_reference_accuracy": reference["accuracy"],
            "proxy_auc_drone_vs_background": synthetic["auc_drone_vs_background"],
@@ -212,12 +218,12 @@ def markdown(result: dict) -> str:
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     proxy = result["proxy"]
     for model in ("synthetic", "reference"):
-        for real, s in proxy[model].items():
+        for real, s in proxy.get(model, {}).items():
             lines.append(f"| {real} | {model} | {_f(s['accuracy'])} | {_f(s['recall']['drone'])} | "
                          f"{_f(s['recall']['bird'])} | {_f(s['recall']['background'])} | "
                          f"{_f(s['auc_drone_vs_background'])} | {_f(s['auc_drone_vs_bird'])} | "
                          f"{_f(s['drones_called_birds'])} |")
-    lines += ["", f"Reference: {proxy['reference_protocol']}."]
+    lines += ["", f"Reference: {proxy.get('reference_protocol', 'skipped (--no-reference)')}."]
     if "detector" in result:
         lines += ["", "## Detector (YOLOv8n from scratch)", "",
                   "| real set | trained on | " + " | ".join(f"drone AP@{t:g}" for t in IOU_THRESHOLDS)

@@ -299,8 +299,11 @@ def test_sigkill_at_random_frames_then_resume_renders_only_the_missing_frames_an
             cluster.shutdown()
     left = 24 - (len(reported) - len(frames))  # frames not reported before the last run
     # it rendered them all, but those that a killed run finished and had no time to report (they were found
-    # complete on disk): at most the frames in flight at each kill
-    assert left - in_flight * len(kills) <= len(frames) <= left
+    # complete on disk): at most the frames in flight at each kill. Ray's workers go on until Ray sees the
+    # driver go, so under load they may finish more; the byte comparison below holds those to be complete.
+    assert len(frames) <= left
+    if workers != "ray":
+        assert left - in_flight * len(kills) <= len(frames)
     assert compared_files(out) == reference  # no stray file either (e.g. a scene.blend1)
     starts = [e["unit"] for e in events(out) if e["event"] == "start" and e["unit"].startswith("render")]
     assert len(starts) >= len(kills) + 1 and all(name.startswith("render long ") for name in starts)

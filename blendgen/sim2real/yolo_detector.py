@@ -107,6 +107,9 @@ def benchmark(synthetic: YoloSet, reals: dict[str, YoloSet], args, seconds: dict
                                   box_padding=args.real_box_padding)
         scores["synthetic"][name], curves[(name, "synthetic")] = scored["figures"], scored["curves"]
     seconds["detector_run"] = round(time.perf_counter() - start, 1)
+    if args.no_reference:
+        return {"model": "yolov8n from scratch", "epochs": args.detector_epochs, "imgsz": args.detector_imgsz,
+                "scores": scores}
 
     start = time.perf_counter()
     name, real = next(iter(reals.items()))
