@@ -36,9 +36,9 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-import numpy as np  # noqa: E402
 
-from blendgen.sim2real.crops import cut_crops  # noqa: E402
+from blendgen.errors import UserError  # noqa: E402
+from blendgen.sim2real.crops import LABELS, cut_crops  # noqa: E402
 from blendgen.sim2real.detection import IOU_THRESHOLDS  # noqa: E402
 from blendgen.sim2real.metrics import classification_scores  # noqa: E402
 from blendgen.sim2real.yolo_sets import YoloSet, read_yolo_set  # noqa: E402
@@ -110,10 +110,12 @@ def proxy(args, synthetic, reals, seconds) -> dict:
     train_crops = timed(seconds, "crops", cut_crops, synthetic, box_padding=1.0, seed=args.seed)
     real_crops = {name: cut_crops(s, box_padding=args.real_box_padding, seed=args.seed) for name, s in reals.items()}
     model = timed(seconds, "proxy_train", cnn.train, train_crops, seed=args.seed, settings=settings)
-    out = {"train_crops": classification_scores(np.eye(3)[train_crops.labels], train_crops.labels,
-                                                train_crops.object_px)["crops"],
-           "synthetic": {name: classification_scores(cnn.predict(model, c), c.labels, c.object_px)
-                         for name, c in real_crops.items()}}
+
+    def scores(probabilities, crops):
+        return classification_scores(probabilities, crops.labels, crops.object_px)
+
+    out = {"train_crops": {name: int((train_crops.labels == k).sum()) for k, name in enumerate(LABELS)},
+           "synthetic": {name: scores(cnn.predict(model, c), c) for name, c in real_crops.items()}}
     if args.no_reference:
         return out
     start = time.perf_counter()
@@ -121,13 +123,12 @@ def proxy(args, synthetic, reals, seconds) -> dict:
         reference_crops = cut_crops(read_yolo_set(args.reference_train), box_padding=args.real_box_padding,
                                     seed=args.seed)
         reference = cnn.train(reference_crops, seed=args.seed, settings=settings)
-        out["reference"] = {name: classification_scores(cnn.predict(reference, c), c.labels, c.object_px)
-                            for name, c in real_crops.items()}
+        out["reference"] = {name: scores(cnn.predict(reference, c), c) for name, c in real_crops.items()}
         out["reference_protocol"] = f"trained on {args.reference_train}"
     else:
         name, crops = next(iter(real_crops.items()))
         probabilities = cnn.cross_validated(crops, seed=args.seed, settings=settings)
-        out["reference"] = {name: classification_scores(probabilities, crops.labels, crops.object_px)}
+        out["reference"] = {name: scores(probabilities, crops)}
         out["reference_protocol"] = f"{name} in two folds of its clips, each scored by a network trained on the other"
     seconds["proxy_reference"] = round(time.perf_counter() - start, 1)
     return out
@@ -242,4 +243,7 @@ def markdown(result: dict) -> str:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except UserError as error:  # a bad set or option: one line, as blendgen's commands say it
+        sys.exit(f"sim2real: error: {error}")

@@ -17,6 +17,7 @@ import torch
 from torch import nn
 
 from blendgen.sim2real.crops import LABELS, Crops
+from blendgen.sim2real.yolo_sets import clip_folds
 
 
 @dataclass(frozen=True)
@@ -100,12 +101,9 @@ def predict(model: nn.Module, crops: Crops, batch_size: int = 256) -> np.ndarray
 
 def cross_validated(crops: Crops, seed: int = 0, settings: TrainingSettings = TrainingSettings(),
                     folds: int = 2) -> np.ndarray:
-    """Probabilities of every crop from a network that never saw its group (clip): the groups, in name
-    order, are dealt round-robin into ``folds`` folds; each fold is predicted by a network trained on the
-    others."""
-    groups = sorted(set(crops.groups))
-    fold_of = {g: i % folds for i, g in enumerate(groups)}
-    fold = np.array([fold_of[g] for g in crops.groups])
+    """Probabilities of every crop from a network that never saw its group (clip): each fold of
+    ``yolo_sets.clip_folds`` is predicted by a network trained on the others."""
+    fold = np.array(clip_folds(crops.groups, folds))
     probabilities = np.zeros((len(crops), len(LABELS)))
     for k in range(folds):
         model = train(crops.take(fold != k), seed=seed + k, settings=settings)

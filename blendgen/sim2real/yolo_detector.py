@@ -19,14 +19,15 @@ import numpy as np
 import yaml
 
 from blendgen.sim2real.detection import CATEGORIES, Detection, score_detections
-from blendgen.sim2real.yolo_sets import YoloSet
+from blendgen.sim2real.yolo_sets import YoloSet, clip_folds
 
 
 def write_tiles(dataset: YoloSet, folder: Path, size: int, seed: int) -> Path:
     """A YOLO set of ``size`` x ``size`` tiles of ``dataset`` (images no larger are kept whole): per
     object a tile holding it at a seeded random offset, plus one random tile per image; a box is kept
     where at least half of it lies in the tile (clipped to it). Returns its data.yaml (``val``: one tile)."""
-    names = {k: v for k, v in dataset.names.items()}
+    names = dict(dataset.names)
+    index_of = {name: k for k, name in names.items()}
     (folder / "images" / "train").mkdir(parents=True, exist_ok=True)
     (folder / "labels" / "train").mkdir(parents=True, exist_ok=True)
     for index, item in enumerate(dataset.images):
@@ -49,8 +50,7 @@ def write_tiles(dataset: YoloSet, folder: Path, size: int, seed: int) -> Path:
                 cx1, cy1 = min(x + w, x0 + tw), min(y + h, y0 + th)
                 if cx1 <= cx0 or cy1 <= cy0 or (cx1 - cx0) * (cy1 - cy0) < 0.5 * w * h:
                     continue
-                cls = next(i for i, n in names.items() if n == name)
-                lines.append(f"{cls} {((cx0 + cx1) / 2 - x0) / tw:.6f} {((cy0 + cy1) / 2 - y0) / th:.6f} "
+                lines.append(f"{index_of[name]} {((cx0 + cx1) / 2 - x0) / tw:.6f} {((cy0 + cy1) / 2 - y0) / th:.6f} "
                              f"{(cx1 - cx0) / tw:.6f} {(cy1 - cy0) / th:.6f}\n")
             stem = f"{item.path.stem}_t{k}"
             cv2.imwrite(str(folder / "images" / "train" / f"{stem}.png"), image[y0:y0 + th, x0:x0 + tw])
@@ -113,12 +113,11 @@ def benchmark(synthetic: YoloSet, reals: dict[str, YoloSet], args, seconds: dict
 
     start = time.perf_counter()
     name, real = next(iter(reals.items()))
-    groups = real.groups()
-    fold_of = {g: i % 2 for i, g in enumerate(groups)}
+    fold = clip_folds([im.group for im in real.images])
     detections = []
     for k in range(2):
-        held = [i for i, im in enumerate(real.images) if fold_of[im.group] == k]
-        rest = [i for i, im in enumerate(real.images) if fold_of[im.group] != k]
+        held = [i for i, f in enumerate(fold) if f == k]
+        rest = [i for i, f in enumerate(fold) if f != k]
         fold_data = write_tiles(_fold_set(real, rest), work / f"reference_tiles_{k}", args.detector_imgsz, args.seed)
         detections += detect(train(fold_data, work / f"reference_{k}", args), real, held, args.device)
     scored = score_detections(real, detections, box_padding=args.real_box_padding)

@@ -46,6 +46,13 @@ class YoloSet:
         return sorted({image.group for image in self.images})
 
 
+def clip_folds(groups, folds: int = 2) -> list[int]:
+    """The fold of each of ``groups`` (one per image or crop): the distinct groups in name order dealt
+    round-robin into ``folds`` folds, so a clip never spans two folds."""
+    fold_of = {g: i % folds for i, g in enumerate(sorted(set(groups)))}
+    return [fold_of[g] for g in groups]
+
+
 def _names(root: Path) -> dict[int, str]:
     data = root / "data.yaml"
     if not data.is_file():
