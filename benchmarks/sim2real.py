@@ -41,7 +41,11 @@ from blendgen.errors import UserError  # noqa: E402
 from blendgen.sim2real.crops import LABELS, cut_crops  # noqa: E402
 from blendgen.sim2real.detection import IOU_THRESHOLDS  # noqa: E402
 from blendgen.sim2real.metrics import classification_scores  # noqa: E402
-from blendgen.sim2real.yolo_sets import YoloSet, read_yolo_set  # noqa: E402
+from blendgen.sim2real.yolo_sets import YoloSet, parse_box_padding, read_yolo_set  # noqa: E402
+
+# real_drones_dev's README: a drone box of 33 x 26 px holds a drone of about 10 x 6, a bird box of 26 x 26
+# px a bird of about 4 x 4
+REAL_BOX_PADDING = {"drone": 3.3, "bird": 6.5}
 
 
 def parse_args():
@@ -54,8 +58,9 @@ def parse_args():
     parser.add_argument("--dataset", type=Path, help="an already rendered dataset to use instead of rendering")
     parser.add_argument("--real", type=Path, action="append", required=True, metavar="DIR",
                         help="a real YOLO set to score on (repeatable)")
-    parser.add_argument("--real-box-padding", type=float, default=3.0, metavar="K",
-                        help="how many times the object the real boxes are (3: real_drones_dev's loose boxes)")
+    parser.add_argument("--real-box-padding", type=parse_box_padding, default=REAL_BOX_PADDING, metavar="K",
+                        help="how many times the object the real boxes are: one factor, or one per class "
+                             "(default drone=3.3,bird=6.5: real_drones_dev's loose boxes, its README)")
     parser.add_argument("--reference-train", type=Path, metavar="DIR",
                         help="a real YOLO set to train the reference on (default: the first --real, by clip folds)")
     parser.add_argument("--no-reference", action="store_true",
@@ -147,7 +152,7 @@ def main() -> int:
     reals = {path.name: read_yolo_set(path) for path in args.real}
     result = {"benchmark": "sim2real", "recipe": str(args.recipe), "recipe_hash": recipe_hash(args),
               "count": args.count, "seed": args.seed, "frames_rendered": len(synthetic.images),
-              "real_sets": {name: len(s.images) for name, s in reals.items()}}
+              "real_sets": {name: len(s.images) for name, s in reals.items()}, "real_box_padding": args.real_box_padding}
     result["proxy"] = proxy(args, synthetic, reals, seconds)
     if args.detector:
         from blendgen.sim2real import yolo_detector

@@ -147,9 +147,21 @@ def test_white_balance_gains_and_colour_temperature():
     assert settings(white_balance={"temperature": 3200})["white_balance"]["gains"] is None
 
 
+def test_saturation_scales_the_colour_about_its_grey():
+    pixels = np.array([[[0.2, 0.3, 0.6], [0.4, 0.4, 0.4], [0.9, 0.5, 0.1]]], np.float32)
+    grey = pixels @ model.LUMINANCE
+    out = model.saturate(pixels, 1.5)
+    assert out[0, 1] == pytest.approx([0.4, 0.4, 0.4])  # a grey stays grey
+    expected = np.clip(grey[..., None] + 1.5 * (pixels - grey[..., None]), 0, 1)
+    assert out == pytest.approx(expected) and out[0, 2, 2] == 0.0  # clipped at 0
+    assert (out @ model.LUMINANCE)[0, 0] == pytest.approx(grey[0, 0])  # unclipped: same luminance
+    assert model.saturate(pixels, 0.0) == pytest.approx(np.repeat(grey[..., None], 3, axis=-1))
+    assert model.saturate(pixels, 1.0) is pixels and settings()["saturation"] == 1.0
+
+
 def test_same_seed_same_bytes():
     sensor = settings(noise={"full_well": 3000, "iso": 800}, chromatic_aberration=[0.01, -0.01],
-                      bloom={"strength": 0.2}, white_balance={"temperature": 4000})
+                      bloom={"strength": 0.2}, white_balance={"temperature": 4000}, saturation=1.4)
     image = np.random.default_rng(3).uniform(0, 1.5, (120, 160, 3)).astype(np.float32)
     cos4 = model.falloff({"model": "cos4", "coefficients": [0, 0, 0]}, K, 160, 120)
     a, b, c = (model.sensor_image(image, sensor, 0.5, cos4, K, np.random.default_rng(s)) for s in (1, 1, 2))

@@ -10,7 +10,7 @@ from blendgen.errors import UserError
 from blendgen.sim2real.crops import BACKGROUND, BIRD, DRONE, cut_crops
 from blendgen.sim2real.detection import Detection, score_detections
 from blendgen.sim2real.metrics import classification_scores, roc_auc
-from blendgen.sim2real.yolo_sets import read_yolo_set
+from blendgen.sim2real.yolo_sets import object_extent, parse_box_padding, read_yolo_set
 from conftest import loader
 
 
@@ -135,6 +135,21 @@ def test_crops_are_centred_on_their_objects_and_backgrounds_touch_no_box(tmp_pat
     assert list(crops.object_px) == [8, 6, 0, 0, 0]
     again = cut_crops(dataset, context=3, min_side=12, size=24, seed=3)
     assert np.array_equal(crops.images, again.images)
+
+
+def test_per_class_box_padding_gives_each_class_its_own_object_extent(tmp_path):
+    # a loose set: the drone's 24 px box holds an 8 px drone (3x), the bird's 24 px box a 4 px bird (6x)
+    dataset = write_set(tmp_path, {"a_frame_0001": [(0, 10, 10, 24, 24), (1, 50, 30, 24, 24)]}, size=(96, 64))
+    padding = parse_box_padding("drone=3,bird=6")
+    assert padding == {"drone": 3.0, "bird": 6.0} and parse_box_padding("2.5") == 2.5
+    crops = cut_crops(dataset, box_padding=padding, context=3, min_side=4, size=24, seed=0)
+    assert list(crops.object_px[:2]) == [8, 4]
+    assert object_extent((0, 0, 24, 12), "airplane", padding) == 24  # a class it does not name: tight
+    figures = score_detections(dataset, perfect(dataset), box_padding=padding)["figures"]
+    assert figures["bird@0.1"]["ap_by_size"]["small"] == pytest.approx(1.0)
+    for bad in ("0", "drone=x", "drone=3,bird=-1", "three"):
+        with pytest.raises(UserError, match="--real-box-padding: expected a factor > 0"):
+            parse_box_padding(bad)
 
 
 def test_yolo_sets_name_the_file_and_line_of_a_bad_label(tmp_path):

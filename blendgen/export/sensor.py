@@ -8,7 +8,8 @@ Linear light (Rec. 709 primaries, 1 = the sensor's saturation after exposure) go
 3. bloom: light above a threshold spread by a Gaussian and added;
 4. sensor: Poisson shot noise of the electrons collected plus Gaussian read noise, clipped at saturation;
 5. white balance: per-channel gains (digital, after the sensor), clipped at 1;
-6. the sRGB transfer curve, then rounding to 8 or 16 bits.
+6. saturation: the colour's distance from its grey (same luminance) scaled, clipped to [0, 1];
+7. the sRGB transfer curve, then rounding to 8 or 16 bits.
 
 Noise model (docs/recipe.md, "Sensor"): with gain g = iso / 100, full well F and read noise r electrons, a
 linear level x collects x F / g electrons; the output level x' = (Poisson(x F / g) + Normal(0, r)) g / F has
@@ -154,6 +155,15 @@ def white_balance(rgb: np.ndarray, settings: dict) -> np.ndarray:
     return np.minimum(rgb * np.asarray(gains, np.float32), 1.0)
 
 
+def saturate(rgb: np.ndarray, saturation: float) -> np.ndarray:
+    """Stage 6: Y + saturation (rgb - Y), Y the pixel's luminance (a camera's picture style: most
+    consumer and surveillance cameras render colours more saturated than the scene), clipped to [0, 1]."""
+    if saturation == 1.0:
+        return rgb
+    grey = (rgb @ LUMINANCE)[..., None]
+    return np.clip(grey + np.float32(saturation) * (rgb - grey), 0.0, 1.0)
+
+
 @lru_cache(maxsize=1)
 def _srgb8() -> np.ndarray:
     """8-bit sRGB codes of 2^16 + 1 evenly spaced linear levels (within 0.05 of a code everywhere)."""
@@ -161,7 +171,7 @@ def _srgb8() -> np.ndarray:
 
 
 def encode(rgb: np.ndarray, bit_depth: int) -> np.ndarray:
-    """Stage 6: the sRGB transfer curve, rounded to ``bit_depth`` bits (uint8 or uint16)."""
+    """Stage 7: the sRGB transfer curve, rounded to ``bit_depth`` bits (uint8 or uint16)."""
     rgb = np.clip(rgb, 0.0, 1.0)
     if bit_depth == 8:
         return _srgb8()[np.rint(rgb * 65536).astype(np.intp)]
@@ -170,8 +180,8 @@ def encode(rgb: np.ndarray, bit_depth: int) -> np.ndarray:
 
 def sensor_image(linear: np.ndarray, sensor: dict, ev: float, falloff_map: np.ndarray | None, K: np.ndarray,
                  rng: np.random.Generator) -> np.ndarray:
-    """Stages 1 to 6 of one view's linear image (H,W,3) at exposure ``ev``: uint8 or uint16 sRGB."""
+    """Stages 1 to 7 of one view's linear image (H,W,3) at exposure ``ev``: uint8 or uint16 sRGB."""
     rgb = lens(linear.astype(np.float32, copy=False), sensor, falloff_map, K)
     rgb = bloom(rgb * np.float32(2.0 ** ev), sensor["bloom"])
     rgb = white_balance(sense(rgb, sensor["noise"], rng), sensor["white_balance"])
-    return encode(rgb, sensor["bit_depth"])
+    return encode(saturate(rgb, sensor["saturation"]), sensor["bit_depth"])

@@ -524,6 +524,7 @@ SENSOR = Map({
         "gains": Vec(Num(0, 16, lo_open=True), 3, default=[1.0, 1.0, 1.0], doc="[r, g, b] linear gains"),
         "temperature": Num(1667, 25000, doc="K: the illuminant the camera balances for; exclusive with gains"),
     }, exclusive=[("gains", "temperature")], finish=finish_white_balance, default={}),
+    "saturation": Num(0, 4, default=1.0, doc="colour saturation after white balance (1: the scene's)"),
     "bloom": Map({
         "strength": Num(0, 10, default=0.0),
         "threshold": Num(0, 100, default=1.0, doc="exposed linear level above which light spreads"),

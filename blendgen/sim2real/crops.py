@@ -1,10 +1,11 @@
 """Square crops of drones, birds and background from a labelled image set, for the crop classifier.
 
 A crop is centred on its box and spans ``context`` times the object's extent, the object's extent
-being the box's longer side divided by the set's ``box_padding`` (1 for blendgen's tight boxes; the
-real development set's boxes are about 3 times the object, README of ``real_drones_dev``), at least
+being the box's longer side divided by the set's ``box_padding`` (yolo_sets.object_extent: 1 for
+blendgen's tight boxes; the real development set's drone boxes are about 3.3 times the drone, its bird
+boxes 6.5 times the bird, README of ``real_drones_dev``), at least
 ``min_side`` pixels; it is resized to ``size`` pixels (pixels outside the image repeat the border).
-So a drone fills about the same share of its crop whichever set it comes from. Each image also gives
+So a drone or a bird fills about the same share of its crop whichever set it comes from. Each image also gives
 ``max(1, objects)`` background crops: sides drawn from the set's object crop sides, placed at random
 where they touch no box of any class, from a generator seeded by ``seed`` and the image's index.
 """
@@ -16,7 +17,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from blendgen.sim2real.yolo_sets import YoloSet
+from blendgen.sim2real.yolo_sets import YoloSet, object_extent
 
 LABELS = ("drone", "bird", "background")
 DRONE, BIRD, BACKGROUND = range(3)
@@ -52,14 +53,13 @@ def _disjoint(x: float, y: float, side: float, boxes: np.ndarray) -> bool:
                       & (y < boxes[:, 1] + boxes[:, 3]) & (boxes[:, 1] < y + side))
 
 
-def cut_crops(dataset: YoloSet, box_padding: float = 1.0, context: float = 3.0, min_side: float = 16.0,
+def cut_crops(dataset: YoloSet, box_padding: float | dict[str, float] = 1.0, context: float = 3.0, min_side: float = 16.0,
               size: int = 48, seed: int = 0) -> Crops:
     """Object crops of every drone and bird box (other classes are neither objects nor background) and
     background crops of every image of ``dataset`` (module docstring)."""
     images, labels, groups, object_px = [], [], [], []
-    sides = [max(min_side, max(w, h) / box_padding * context)
-             for image in dataset.images for (_, _, w, h), name in zip(image.boxes, image.classes)
-             if name in LABELS[:2]]
+    sides = [max(min_side, object_extent(box, name, box_padding) * context)
+             for image in dataset.images for box, name in zip(image.boxes, image.classes) if name in LABELS[:2]]
     sides = np.array(sides or [max(min_side, 32.0)])
     for index, item in enumerate(dataset.images):
         image = cv2.cvtColor(cv2.imread(str(item.path), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
@@ -67,7 +67,7 @@ def cut_crops(dataset: YoloSet, box_padding: float = 1.0, context: float = 3.0, 
         for (x, y, w, h), name in zip(item.boxes, item.classes):
             if name not in LABELS[:2]:
                 continue
-            extent = max(w, h) / box_padding
+            extent = object_extent((x, y, w, h), name, box_padding)
             images.append(_cut(image, x + w / 2, y + h / 2, max(min_side, extent * context), size))
             labels.append(LABELS.index(name))
             groups.append(item.group)

@@ -20,7 +20,7 @@ from pycocotools.coco import COCO
 from pycocotools.cocoeval import COCOeval
 
 from blendgen.sim2real.metrics import SIZE_BINS
-from blendgen.sim2real.yolo_sets import YoloSet
+from blendgen.sim2real.yolo_sets import YoloSet, object_extent
 
 IOU_THRESHOLDS = (0.1, 0.25, 0.5)
 CATEGORIES = ("drone", "bird")  # scored classes; COCO ids 1, 2
@@ -49,14 +49,14 @@ def _iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return inter / np.maximum(union, 1e-12)
 
 
-def _coco(dataset: YoloSet, detections: list[Detection], box_padding: float):
+def _coco(dataset: YoloSet, detections: list[Detection], box_padding: float | dict[str, float]):
     images = [{"id": i + 1, "width": im.width, "height": im.height, "file_name": im.path.name}
               for i, im in enumerate(dataset.images)]
     annotations = []
     for i, im in enumerate(dataset.images):
         for box, name in zip(im.boxes, im.classes):
             if name in CATEGORIES:
-                extent = max(box[2], box[3]) / box_padding
+                extent = object_extent(box, name, box_padding)
                 annotations.append({"id": len(annotations) + 1, "image_id": i + 1, "category_id": _category_id(name),
                                     "bbox": [float(v) for v in box], "area": extent ** 2, "iscrowd": 0})
     gt = COCO()
@@ -138,7 +138,7 @@ def _confusions(dataset: YoloSet, detections: list[Detection], thresholds: dict[
             "drone_detections_per_negative_image": {s: float(np.mean(v)) for s, v in sorted(negatives.items())}}
 
 
-def score_detections(dataset: YoloSet, detections: list[Detection], box_padding: float = 1.0,
+def score_detections(dataset: YoloSet, detections: list[Detection], box_padding: float | dict[str, float] = 1.0,
                      iou_thresholds: tuple[float, ...] = IOU_THRESHOLDS) -> dict:
     """Every figure of the module docstring, per category and IoU threshold; ``curves`` holds the
     precision-recall curves (arrays, for plots) and is left out of the JSON by the caller."""

@@ -53,6 +53,31 @@ def clip_folds(groups, folds: int = 2) -> list[int]:
     return [fold_of[g] for g in groups]
 
 
+def object_extent(box, name: str, box_padding: float | dict[str, float]) -> float:
+    """The object's extent in pixels: the longer side of its ``box`` (x, y, w, h) divided by how many
+    times the object its set's boxes are, ``box_padding``: one factor for every class, or one per
+    class name ({"drone": 3.3, "bird": 6.5}; a class it does not name: 1, a tight box)."""
+    factor = box_padding.get(name, 1.0) if isinstance(box_padding, dict) else box_padding
+    return max(box[2], box[3]) / factor
+
+
+def parse_box_padding(text: str) -> float | dict[str, float]:
+    """``3`` or ``drone=3.3,bird=6.5`` (the ``--real-box-padding`` option) as ``object_extent`` takes it."""
+    try:
+        if "=" not in text:
+            value = float(text)
+            padding = value
+        else:
+            padding = {name.strip(): float(v) for name, v in (item.split("=") for item in text.split(","))}
+            value = min(padding.values())
+        if not value > 0:
+            raise ValueError
+    except ValueError:
+        raise UserError(f"--real-box-padding: expected a factor > 0 or CLASS=FACTOR,... (e.g. drone=3.3,bird=6.5), "
+                        f"got {text!r}") from None
+    return padding
+
+
 def _names(root: Path) -> dict[int, str]:
     data = root / "data.yaml"
     if not data.is_file():
