@@ -1,8 +1,10 @@
 """Shared fixtures: tiny recipes written to temporary folders, rendered with the real bpy."""
 
 import importlib
+import importlib.metadata
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -11,6 +13,11 @@ import pytest
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
+DEFAULT_BPY = re.search(r"^DEFAULT_BPY := (\S+)$", (REPO / "Makefile").read_text(), re.M)[1]
+# What is the same on every Blender (orchestration: workers, kills, Ctrl-C, Ray, resume) is tested with the
+# default one only, to keep the suites of all Blender versions within CI's time (README, "Install")
+default_blender_only = pytest.mark.skipif(importlib.metadata.version("bpy") != DEFAULT_BPY,
+                                          reason=f"orchestration, the same on every Blender: tested with bpy {DEFAULT_BPY}")
 
 
 def loader(module: str):

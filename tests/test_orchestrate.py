@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from blendgen.orchestrate.units import Unit, render_units, stretches
-from conftest import blendgen, compared_files, tiny_recipe, write_recipe
+from conftest import blendgen, compared_files, default_blender_only, tiny_recipe, write_recipe
 
 pytestmark = pytest.mark.render
 
@@ -108,6 +108,7 @@ def test_a_finished_run_skips_everything(uninterrupted, batch_file):
     assert len(events(out)) == before and time.monotonic() - tic < 20
 
 
+@default_blender_only
 def test_two_workers_and_a_two_node_ray_cluster_give_the_same_bytes(uninterrupted, batch_file, tmp_path):
     from ray.cluster_utils import Cluster
 
@@ -128,6 +129,7 @@ def test_two_workers_and_a_two_node_ray_cluster_give_the_same_bytes(uninterrupte
     assert compared_files(tmp_path / "ray") == reference
 
 
+@default_blender_only
 def test_sigkill_at_random_points_then_resume_gives_the_uninterrupted_dataset(uninterrupted, batch_file, tmp_path):
     out = tmp_path / "killed"
     rng = random.Random(8)
@@ -145,6 +147,7 @@ def test_sigkill_at_random_points_then_resume_gives_the_uninterrupted_dataset(un
     assert not [name for name in reference if resumed[name] != reference[name]]
 
 
+@default_blender_only
 def test_ctrl_c_during_a_cycles_render_stops_within_seconds_and_the_next_run_resumes(tmp_path):
     recipe = write_recipe(tmp_path, tiny_recipe(  # ~3 s a frame: many samples of a sunlit field
         name="slow", frames=2, resolution=[240, 180], render={"samples": 2000}, scene={"kind": "field"},
@@ -186,6 +189,7 @@ def test_a_worker_killed_mid_unit_is_retried_and_the_batch_completes(uninterrupt
         {k: v for k, v in reference.items() if k.startswith(("renders", "training"))}
 
 
+@default_blender_only
 def test_a_changed_recipe_is_refused_in_one_line_and_overwrite_renders_it_without_stale_files(tmp_path):
     out = tmp_path / "out"
     three = tiny_recipe(frames=3, resolution=[32, 24], render={"samples": 1})
@@ -202,6 +206,7 @@ def test_a_changed_recipe_is_refused_in_one_line_and_overwrite_renders_it_withou
     assert (out / "training" / "flow" / "tiny" / "frame_0001.flo").is_file()
 
 
+@default_blender_only
 def test_a_unit_that_fails_on_bad_input_is_reported_not_retried_and_the_others_go_on(tmp_path):
     from targets import write_target_library
 
@@ -269,7 +274,8 @@ def run_killed(argv, out, after):
     return frames
 
 
-@pytest.mark.parametrize("workers", [1, 2, "ray"])
+@pytest.mark.parametrize("workers", [1, pytest.param(2, marks=default_blender_only),
+                                     pytest.param("ray", marks=default_blender_only)])
 def test_sigkill_at_random_frames_then_resume_renders_only_the_missing_frames_and_the_same_bytes(
         long_sequence, tmp_path, workers):
     recipe, reference = long_sequence
@@ -309,6 +315,7 @@ def test_sigkill_at_random_frames_then_resume_renders_only_the_missing_frames_an
     assert len(starts) >= len(kills) + 1 and all(name.startswith("render long ") for name in starts)
 
 
+@default_blender_only
 def test_one_sequence_on_three_workers_is_cut_in_three_and_gives_the_bytes_of_one(long_sequence, tmp_path):
     recipe, reference = long_sequence
     blendgen("render", recipe, "-o", tmp_path / "three", "--workers", 3)
@@ -337,6 +344,7 @@ attitude.derivatives = lambda positions, fps: derivatives(positions, 1e-300)
 """
 
 
+@default_blender_only
 def test_an_error_in_blendgens_own_code_is_one_line_with_its_key_not_retried_and_leaves_only_its_log(tmp_path):
     (tmp_path / "hook").mkdir()
     (tmp_path / "hook" / "sitecustomize.py").write_text(HOOK)
