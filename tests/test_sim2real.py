@@ -1,6 +1,8 @@
 """The sim-to-real scoring code (blendgen/sim2real) against hand-computed cases: COCO AP at each IoU,
 F1-optimal recall, confusions, ROC AUC, crops, and the crop proxy on separable toy data."""
 
+import dataclasses
+
 import cv2
 import numpy as np
 import pytest
@@ -193,3 +195,18 @@ def test_detector_tiles_hold_their_objects_at_native_scale(tmp_path):
         pixels = cv2.imread(str(im.path))
         for x, y, w, h in im.boxes.round().astype(int):
             assert pixels[y:y + h, x:x + w].max() < 130  # the dark square, at its own size
+
+
+def test_detector_tiles_of_frames_with_the_same_file_name_are_all_kept(tmp_path):
+    # final-pass frames are training/final/<seq>/frame_0001.png in every sequence
+    from blendgen.sim2real.yolo_detector import write_tiles
+
+    dataset = write_set(tmp_path / "set", {"a_frame_0001": [(0, 4, 4, 8, 8)], "b_frame_0001": [(1, 8, 8, 6, 6)]},
+                        size=(32, 32))
+    for image in dataset.images:
+        (tmp_path / image.group).mkdir()
+        image.path.rename(tmp_path / image.group / "frame_0001.png")
+    same_names = dataclasses.replace(dataset, images=tuple(
+        dataclasses.replace(im, path=tmp_path / im.group / "frame_0001.png") for im in dataset.images))
+    tiles = read_yolo_set(write_tiles(same_names, tmp_path / "tiles", 32, seed=1).parent, splits=("train",))
+    assert sorted(name for im in tiles.images for name in im.classes) == ["bird", "drone"]

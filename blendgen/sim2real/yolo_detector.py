@@ -52,7 +52,7 @@ def write_tiles(dataset: YoloSet, folder: Path, size: int, seed: int) -> Path:
                     continue
                 lines.append(f"{index_of[name]} {((cx0 + cx1) / 2 - x0) / tw:.6f} {((cy0 + cy1) / 2 - y0) / th:.6f} "
                              f"{(cx1 - cx0) / tw:.6f} {(cy1 - cy0) / th:.6f}\n")
-            stem = f"{item.path.stem}_t{k}"
+            stem = f"{index:05d}_{item.path.stem}_t{k}"  # final-pass frames of all sequences share names
             cv2.imwrite(str(folder / "images" / "train" / f"{stem}.png"), image[y0:y0 + th, x0:x0 + tw])
             (folder / "labels" / "train" / f"{stem}.txt").write_text("".join(lines))
     # ultralytics validates once after training even with val=False: one tile keeps that cheap
