@@ -168,10 +168,9 @@ def test_landscape_static_world_flow_is_depth_and_pose_reprojection_and_occlusio
     out = tmp_path / "out"
     blendgen("render", write_recipe(tmp_path, recipe), "-o", out, *TINY)
     seq = RenderedSequence.load(out / "renders" / scene.stem)
-    drone_of = seq.object_tables[0]
     here, _ = read_samples(seq, "left", 0, with_flow=False)
     there, _ = read_samples(seq, "left", 1, with_flow=False)
-    static = drone_of[here.objects] == 0
+    static = here.objects == 0  # neither a drone nor a moving part of the world (a wind turbine's rotor)
     finite = np.isfinite(here.depth)
     ratio = np.ones_like(here.depth)
     with np.errstate(invalid="ignore"):

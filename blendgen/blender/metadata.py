@@ -8,6 +8,7 @@ import numpy as np
 from blendgen import __version__, conventions
 from blendgen.blender.compat import BLENDER_VERSION
 from blendgen.blender.drones import library_name
+from blendgen.blender.movers import moving_parts
 from blendgen.lens import lens_metadata, recipe_lens
 
 VELOCITY_STEP = 0.05  # frames; finite-difference step for velocities
@@ -49,6 +50,7 @@ def collect(scene, recipe, views, drones):
     """The sequence's metadata dictionary (see README, "Metadata")."""
     fps, frame_count = recipe["fps"], recipe["frames"]
     K = intrinsics(recipe).tolist()
+    world = moving_parts(scene)
     frames = []
     for frame in range(conventions.FRAME_START, frame_count + 1):
         velocities = _velocities(scene, views, drones, frame, frame_count, fps)
@@ -67,6 +69,7 @@ def collect(scene, recipe, views, drones):
                 "propeller_angles": [prop.rotation_euler.z % (2 * math.pi) for prop, _ in drone.propellers],
                 "parts": {name: _matrix(obj).tolist() for name, obj in drone.parts.items()},
             } for drone, position, velocity in zip(drones, positions, velocities)],
+            "world": {obj.name: _matrix(obj).tolist() for obj in world},
         })
     return {
         "blendgen_version": __version__,
@@ -83,7 +86,8 @@ def collect(scene, recipe, views, drones):
         "intrinsics": {view: K for view in views},
         "lens": lens_metadata(recipe_lens(recipe["camera"], recipe["resolution"])),
         "supersample": recipe["ground_truth"]["supersample"],
-        "objects": [entry for d in drones for entry in d.objects()],
+        "objects": [entry for d in drones for entry in d.objects()]
+        + [{"index": obj.pass_index, "drone": 0, "part": obj.name, "propeller": False, "wing": False} for obj in world],
         "drones": [{
             "id": d.id, "name": d.spec["name"], "class": d.object_class, "model": d.spec.get("model"),
             "library": d.library, "collection": d.collection,

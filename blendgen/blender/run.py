@@ -11,7 +11,7 @@ from pathlib import Path
 import bpy
 
 from blendgen.atomic import atomic_write, make_folder, temporary
-from blendgen.blender import drone_models, flight, metadata, propellers, render, wings
+from blendgen.blender import drone_models, flight, metadata, movers, propellers, render, wings
 from blendgen.blender.cameras import add_observer
 from blendgen.blender.drones import add_drone
 from blendgen.blender.scenes import build_environment, finish_environment
@@ -93,6 +93,7 @@ def build_scene(recipe, render_dir, library=None):
             for wing in drone.wings:  # one phase for all of a bird's wings: they beat together
                 wings.flap(wing, spec["flap_hz"], spec["flap_amplitude"], recipe["fps"], beat)
         drones.append(drone)
+    movers.start(scene, 1 + sum(len(d.parts) for d in drones), recipe["fps"])
     attitudes = (_attitude(d, recipe["seed"], key) for d, (_, _, key, _) in zip(drones, flyers))
     flight.orient(scene, [a for a in attitudes if a], recipe["fps"], recipe["frames"])
     finish_environment(recipe, skip={render.DATA_MATERIAL})

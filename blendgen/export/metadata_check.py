@@ -23,6 +23,7 @@ FRAME = {
     "drones": ("list", {"id": int, "world_from_body": MATRIX4, "position": VECTOR3, "velocity": VECTOR3,
                         "parts": ("map", MATRIX4)}),
 }
+WORLD = ("map", MATRIX4)  # a frame's optional "world": the poses of the world's moving parts
 RECIPE = {
     "seed": int, "camera": {"baseline": ("optional", float)},
     "render": {"final": {"enabled": bool}}, "ground_truth": {"supersample": int},
@@ -116,7 +117,13 @@ def check_metadata(metadata) -> None:
             raise MetadataError(("frames", i, "cameras"), f"the views {views}", sorted(frame["cameras"]))
         if [d["id"] for d in frame["drones"]] != ids:
             raise MetadataError(("frames", i, "drones"), f"the drones {ids}", [d["id"] for d in frame["drones"]])
+        _check(frame.get("world", {}), WORLD, ("frames", i, "world"))  # the world's moving parts (drone 0)
+        if sorted(frame.get("world", {})) != sorted(metadata["frames"][0].get("world", {})):
+            raise MetadataError(("frames", i, "world"), "the moving parts of frame 1",
+                                sorted(frame.get("world", {})))
     parts = {(d["id"], p) for d in metadata["frames"][0]["drones"] for p in d["parts"]}
+    parts |= {(0, p) for p in metadata["frames"][0].get("world", {})}
     for i, entry in enumerate(metadata["objects"]):
         if entry["index"] < 1 or (entry["drone"], entry["part"]) not in parts:
-            raise MetadataError(("objects", i), "an index >= 1 naming a drone part of the frames", entry)
+            raise MetadataError(("objects", i), "an index >= 1 naming a drone part (or, with drone 0, a moving "
+                                "part of the world) of the frames", entry)

@@ -168,14 +168,17 @@ class RenderedSequence:
         size = 1 + max((o["index"] for o in self.metadata["objects"]), default=0)
         drone, part = np.zeros(size, np.int32), np.full(size, PART_NONE, np.uint8)
         for o in self.metadata["objects"]:
+            if o["drone"] == 0:  # a moving part of the world (a wind turbine's rotor): no drone's
+                continue
             drone[o["index"]] = o["drone"]
             part[o["index"]] = PART_WING if o["wing"] else PART_PROPELLER if o["propeller"] else PART_BODY
         return drone, part
 
     def object_motions(self, index: int, to_index: int) -> dict[int, np.ndarray]:
         """{Object Index: 4x4 world motion of that part from frame ``index`` to ``to_index``} (0-based)."""
-        def poses(i):
-            return {d["id"]: d["parts"] for d in self.metadata["frames"][i]["drones"]}
+        def poses(i):  # drone 0: the world's moving parts
+            frame = self.metadata["frames"][i]
+            return {0: frame.get("world", {}), **{d["id"]: d["parts"] for d in frame["drones"]}}
 
         here, there = poses(index), poses(to_index)
         return {o["index"]: np.asarray(there[o["drone"]][o["part"]], dtype=float)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import copy
 import math
 
-from . import aircraft, birds, family, hdri
+from . import aircraft, birds, built, family, hdri
 from .encounters import ENCOUNTER, resolve_flights
 from .paths import path_length
 from .validate import Bool, File, FileOr, Int, List, Map, Num, Str, Variants, Vec
@@ -443,6 +443,7 @@ SCENE = Variants("kind", {
         "flat_radius": Num(0, 5000, default=60.0, doc="m around the origin kept flat (hills full from 3x on)"),
         "ground": Str(choices=list(GROUNDS), default="grass"),
         "trees": List(TREES, max_len=64, default=[], what="tree groups", doc="tree lines, forests, single trees"),
+        **built.KEYS,
         **OUTDOOR}, exclusive=SUN_KEYS, finish=finish_outdoor),
     "lab": _scene("lab", {
         "size": Vec(Num(3, 200), 3, default=[12.0, 20.0, 3.2], doc="[x, y, z] room, m, centred over the origin"),

@@ -1,7 +1,8 @@
 """``landscape``: height-field terrain kilometres wide with a ground material, tree lines, forests and single
-trees, under the physical sky with clouds and haze."""
+trees, a built world (built.py), under the physical sky with clouds and haze."""
 
 from blendgen.blender.compat import node_material
+from blendgen.blender.scenes import built
 from blendgen.blender.scenes.nodes import Graph
 from blendgen.blender.scenes.sky import sun_and_sky
 from blendgen.blender.scenes.terrain import Heights, terrain
@@ -47,3 +48,4 @@ def build(scene, spec, rng):
     heights = Heights(spec, rng)
     terrain("terrain", spec, heights, ground_material(spec["ground"]), scene.collection)
     plant(scene, spec["trees"], heights, rng)
+    built.build(scene, spec, heights, rng)
