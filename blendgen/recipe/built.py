@@ -62,10 +62,11 @@ BUILDINGS = Map({
 }, finish=finish_buildings, what="a building group mapping (layout:, count:, ...)")
 
 LINE = Map({
-    "kind": Str(choices=list(LINE_KINDS), required=True, doc="wooden poles with three wires, steel lattice "
-                "pylons with six and an earth wire, a post-and-rail fence, or lamp posts"),
-    "points": List(Vec(Num(-20000, 20000), 2), min_len=2, max_len=256, what="[x, y] points", required=True,
-                   doc="[x, y] m: the polyline it stands along, on the ground"),
+    "kind": Str(choices=list(LINE_KINDS), default="power_line", doc="wooden poles with three wires, steel "
+                "lattice pylons with four and an earth wire, a post-and-rail fence, or lamp posts"),
+    "points": List(Vec(Num(-20000, 20000), 2), min_len=2, max_len=256, what="[x, y] points",
+                   default=[[-300.0, 100.0], [300.0, 100.0]],
+                   doc="[x, y] m: the polyline it stands along, on the ground (default across +y, 100 m out)"),
     "spacing": Num(1, 2000, doc="m between poles or posts; default the kind's"),
     "height": Num(0.5, 120, doc="m of the poles or posts; default the kind's"),
     "sag": Num(0, 0.2, default=0.03, doc="of the span: how far the wires hang at mid-span (catenaries)"),
