@@ -26,8 +26,10 @@ def landscape(**keys):
 @pytest.mark.parametrize("scene, message", [
     (landscape(buildings=[{"layout": "village"}]), r"scene\.buildings\[0\]\.layout: expected one of 'town', 'suburb', "
      r"'harbour'"),
-    (landscape(buildings=[{"height": [9, 5]}]), r"scene\.buildings\[0\]\.height: expected \[min, max\] with min <= max"),
-    (landscape(buildings=[{"roof": "domed"}]), r"scene\.buildings\[0\]\.roof: expected one of 'flat', 'pitched', 'mixed'"),
+    (landscape(buildings=[{"height": [9, 5]}]), r"scene\.buildings\[0\]\.height: expected \[min, max\] with min "
+     r"<= max"),
+    (landscape(buildings=[{"roof": "domed"}]), r"scene\.buildings\[0\]\.roof: expected one of 'flat', 'pitched', "
+     r"'mixed'"),
     (landscape(buildings=[{"colors": [[1, 2, 0]]}]), r"scene\.buildings\[0\]\.colors\[0\]\[1\]: expected a number in "
      r"\[0, 1\], got 2"),
     (landscape(lines=[{"kind": "tramline"}]), r"scene\.lines\[0\]\.kind: expected one of 'power_line', 'pylons', "
@@ -38,8 +40,10 @@ def landscape(**keys):
      r"256 \[x, y\] points"),
     (landscape(wind_turbines=[{"rotor_diameter": 200, "hub_height": [80, 90]}]),
      r"scene\.wind_turbines\[0\]\.rotor_diameter: expected a diameter whose blades clear the ground by 5 m"),
-    (landscape(wind_turbines=[{"rpm": 100}]), r"scene\.wind_turbines\[0\]\.rpm: expected a number in \[0, 60\], got 100"),
-    ({"kind": "urban", "buildings": []}, r"unknown key 'buildings' for kind 'urban' \(it belongs to kind 'landscape'\)"),
+    (landscape(wind_turbines=[{"rpm": 100}]), r"scene\.wind_turbines\[0\]\.rpm: expected a number in \[0, 60\], "
+     r"got 100"),
+    ({"kind": "urban", "buildings": []}, r"unknown key 'buildings' for kind 'urban' \(it belongs to kind "
+     r"'landscape'\)"),
 ])
 def test_built_world_key_errors(tmp_path, scene, message):
     with pytest.raises(RecipeError, match=message) as error:

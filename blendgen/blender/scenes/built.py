@@ -24,6 +24,7 @@ STOREY = BAY = 3.0  # m
 QUAY = 1.5  # m, a harbour quay's top above the ground (the water)
 LIFT = 0.03  # m, streets above the ground
 FACADE, GABLE, ROOF = 0, 1, 2  # material slots of the buildings
+EAVES = 0.4  # m a detached house's roof reaches past its walls (a terraced one's would cut its neighbours')
 
 PALETTES = {
     "town": [(0.55, 0.45, 0.38), (0.7, 0.68, 0.62), (0.45, 0.4, 0.42), (0.62, 0.52, 0.4), (0.48, 0.24, 0.17),
@@ -111,9 +112,10 @@ def cross_streets(group):
     return [-half + k * group["length"] / count for k in range(1, count)]
 
 
-def _building(pieces, frame, ground, centre, size, height, roof, along_street, wall, tile):
-    """Walls of ``size`` (across, ahead) and ``height`` on the lowest ground under them, with a flat or
-    gabled roof (the ridge along the street when ``along_street``)."""
+def _building(pieces, frame, ground, centre, size, height, roof, along_street, over, wall, tile, rng):
+    """Walls of ``size`` (across, ahead) and ``height`` on the lowest ground under them, with a flat roof
+    (and up to two plant rooms or stair housings on it) or a gabled one (the ridge along the street when
+    ``along_street``) reaching ``over`` m beyond the walls."""
     heading = frame.heading if along_street else frame.heading + math.pi / 2
     if not along_street:
         size = size[::-1]
@@ -131,9 +133,12 @@ def _building(pieces, frame, ground, centre, size, height, roof, along_street, w
     eaves = [p + up * top for p in footprint]
     if roof == "flat":
         pieces.add(eaves, [(0, 1, 2, 3)], ROOF, tile)
+        for _ in range(rng.randint(0, 2)):
+            a, b, h = rng.uniform(1.2, 3.0), rng.uniform(1.2, 3.0), rng.uniform(1.0, 2.5)
+            where = x * rng.uniform(-1, 1) * (w - a / 2 - 0.5) + y * rng.uniform(-1, 1) * max(0.0, d - b / 2 - 0.5)
+            pieces.box(centre + where + up * (top + h / 2), (a, b, h), heading, ROOF, (0.42, 0.42, 0.41))
         return
     rise = d * math.tan(math.radians(32.0))
-    over = 0.4  # m of eaves and verges beyond the walls
     ridge = [centre + x * sx * (w + over) + up * (top + rise) for sx in (-1, 1)]
     for sy in (-1, 1):  # the two slopes, past the walls by ``over``
         lo = [centre + x * sx * (w + over) + y * sy * (d + over) + up * (top - over * rise / d) for sx in (-1, 1)]
@@ -173,7 +178,8 @@ def _lay_out(group, frame, ground, rng, houses, streets, fences):
         storeys = max(1, round(rng.uniform(low, high) / STOREY))
         roof = _roof_kind(group, rng)
         _building(houses, frame, ground, centre, (width, depth), storeys * STOREY, roof,
-                  along if layout != "suburb" else width >= depth, rng.choice(palette), rng.choice(ROOF_COLOURS[roof]))
+                  along if layout != "suburb" else width >= depth, 0.0 if terraced else EAVES, rng.choice(palette),
+                  rng.choice(ROOF_COLOURS[roof]), rng)
         if group["fences"]:
             gate, t = (s0 + s1) / 2, front + into * 0.5
             for a, b in ((s0 + 0.3, gate - 1.5), (gate + 1.5, s1 - 0.3)):

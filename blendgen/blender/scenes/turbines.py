@@ -31,12 +31,13 @@ def _rotor(name, diameter, collection):
         a = 2 * math.pi * k / 3
         along, across = Vector((math.cos(a), math.sin(a), 0.0)), Vector((-math.sin(a), math.cos(a), 0.0))
         corners, faces = [], []
-        for r, chord in ((hub, 0.04 * diameter), (0.2 * diameter, 0.045 * diameter), (0.5 * diameter, 0.008 * diameter)):
+        for r, chord in ((hub, 0.04), (0.2 * diameter, 0.045), (0.5 * diameter, 0.008)):  # chord / diameter
+            chord *= diameter
             for c, z in ((-0.5, -0.3), (0.5, -0.15), (0.5, 0.15), (-0.5, 0.3)):  # an aerofoil-ish section
                 corners.append(along * r + across * c * chord + Vector((0, 0, z * chord * 0.4)))
         for ring in range(2):
             first = 4 * ring
-            faces += [(first + k2, first + (k2 + 1) % 4, first + 4 + (k2 + 1) % 4, first + 4 + k2) for k2 in range(4)]
+            faces += [(first + i, first + (i + 1) % 4, first + 4 + (i + 1) % 4, first + 4 + i) for i in range(4)]
         faces.append((8, 9, 10, 11))
         rotor.add(corners, faces)
     return rotor.object(name, [materials.white()], collection)
