@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from analytic import predicted_depth, predicted_flow
+from blendgen.batch import resolve_batch
 from blendgen.export.occlusion import flow_occlusions
 from blendgen.export.samples import read_samples
 from blendgen.export.source import RenderedSequence
@@ -58,6 +59,18 @@ def test_the_built_in_built_scenes_validate_and_a_line_takes_its_kinds_defaults(
     line = load_recipe(write_recipe(tmp_path, tiny_recipe(scene=landscape(
         lines=[{"kind": "pylons", "points": [[0, 0], [500, 0]]}]))))["scene"]["lines"][0]
     assert (line["spacing"], line["height"]) == (250.0, 32.0)
+
+
+def test_a_batch_draws_the_built_world(tmp_path):
+    scene = landscape(buildings=[{"layout": {"choice": ["town", "suburb", "harbour"]}, "count": {"range": [5, 50]},
+                                  "height": [{"range": [3, 6]}, {"range": [9, 30]}]}],
+                      lines=[{"kind": {"choice": ["power_line", "pylons", "fence", "lamps"]}}],
+                      wind_turbines=[{"rpm": {"range": [8.0, 20.0]}}])
+    batch = write_recipe(tmp_path, tiny_recipe(name="drawn", scene=scene))
+    scenes = [resolved["scene"] for _, resolved in resolve_batch(batch, 12, 5)]
+    assert {s["buildings"][0]["layout"] for s in scenes} == {"town", "suburb", "harbour"}
+    assert len({s["buildings"][0]["count"] for s in scenes}) > 6 and len({s["lines"][0]["kind"] for s in scenes}) > 2
+    assert all(8 <= s["wind_turbines"][0]["rpm"] <= 20 for s in scenes)
 
 
 @pytest.mark.render
