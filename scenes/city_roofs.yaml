@@ -1,5 +1,5 @@
 # City roofs: terraced blocks of four to eight storeys with flat and pitched roofs, streets with lamp
-# posts, a steel pylon line crossing behind, a park's trees in front; hazy, high cirrus.
+# posts, a steel pylon line crossing behind, a row of park trees in front; hazy, high cirrus.
 kind: landscape
 time_of_day: 13
 ground: asphalt
@@ -12,6 +12,6 @@ lines:
   - {kind: pylons, points: [[-1000, 520], [1000, 560]], height: 40}
   - {kind: fence, points: [[-30, 20], [30, 20]]}
 trees:
-  - {species: broadleaf, layout: scattered, count: 20, distance: 12, depth: 20, height: [8, 14]}
+  - {species: broadleaf, layout: line, count: 8, distance: 30, azimuth: 0, length: 70, depth: 4, height: [8, 12]}
 clouds: {cover: 0.4, kind: cirrus}
 haze: {visibility: 8000}

@@ -86,8 +86,9 @@ def collect(scene, recipe, views, drones):
         "intrinsics": {view: K for view in views},
         "lens": lens_metadata(recipe_lens(recipe["camera"], recipe["resolution"])),
         "supersample": recipe["ground_truth"]["supersample"],
-        "objects": [entry for d in drones for entry in d.objects()]
-        + [{"index": obj.pass_index, "drone": 0, "part": obj.name, "propeller": False, "wing": False} for obj in world],
+        "objects": [entry for d in drones for entry in d.objects()] + [  # drone 0: the world's moving parts
+            {"index": obj.pass_index, "drone": 0, "part": obj.name, "propeller": False, "wing": False}
+            for obj in world],
         "drones": [{
             "id": d.id, "name": d.spec["name"], "class": d.object_class, "model": d.spec.get("model"),
             "library": d.library, "collection": d.collection,

@@ -229,6 +229,8 @@ def _lamps(pieces, group, ground, a, b, width):
 
 def build(scene, spec, heights, rng):
     """The landscape's buildings, streets, lines and wind turbines, standing on ``heights``."""
+    if not (spec["buildings"] or spec["lines"] or spec["wind_turbines"]):
+        return
     collection = bpy.data.collections.new("built")
     scene.collection.children.link(collection)
     houses, streets, fences = Pieces(), Pieces(), Pieces()
@@ -236,9 +238,8 @@ def build(scene, spec, heights, rng):
         harbour = group["layout"] == "harbour"
         ground = (lambda x, y: float(heights(x, y)) + QUAY) if harbour else (lambda x, y: float(heights(x, y)))
         _lay_out(group, _Block(group), ground, rng, houses, streets, fences)
-    houses.object("buildings", [materials.facade(windows=True), materials.facade(windows=False), materials.roof()],
-                  collection)
-    streets.object("streets", [materials.street(), materials.paving(), materials.metal()], collection)
-    fences.object("fences", [materials.wood()], collection)
+    houses.object("buildings", [materials.windowed_facade, materials.gable, materials.roof], collection)
+    streets.object("streets", [materials.street, materials.paving, materials.metal], collection)
+    fences.object("fences", [materials.wood], collection)
     lines.build(spec["lines"], heights, collection)
     turbines.build(spec["wind_turbines"], heights, rng, collection)

@@ -144,8 +144,8 @@ def build(specs, heights, collection):
             else:
                 tops.append(_pylon(steel, base, direction, height))
         _wires(wires, tops, spec["sag"], 0.012 if kind == "power_line" else 0.02)
-    poles.object("poles", [materials.wood()], collection)
-    steel.object("pylons", [materials.metal()], collection)
-    wires.object("wires", [materials.wire()], collection)
-    fences.object("line_fences", [materials.wood()], collection)
-    lamps.object("lamp_posts", [materials.metal()], collection)
+    poles.object("poles", [materials.wood], collection)
+    steel.object("pylons", [materials.metal], collection)
+    wires.object("wires", [materials.wire], collection)
+    fences.object("line_fences", [materials.wood], collection)
+    lamps.object("lamp_posts", [materials.metal], collection)

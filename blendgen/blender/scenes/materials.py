@@ -23,15 +23,18 @@ def _between(g, x, interval):
     return g.math("MULTIPLY", g.math("GREATER_THAN", x, lo), g.math("LESS_THAN", x, hi))
 
 
-def _coloured(name, roughness, scale, windows):
-    """The ``colour`` attribute mottled by noise of ``scale`` features per metre; with ``windows`` the grid."""
+def _coloured(name, roughness, scale=None, windows=False):
+    """The ``colour`` attribute, mottled by noise of ``scale`` features per metre (a roof's tiles and moss;
+    walls are plain: a facade fills much of a town's frame, and every noise octave costs render time);
+    with ``windows`` the window grid."""
     material = node_material(name)
     g = Graph(material.node_tree)
     bsdf = material.node_tree.nodes["Principled BSDF"]
-    colour = g.node("ShaderNodeAttribute", attribute_name=COLOUR).outputs["Color"]
-    where = g.node("ShaderNodeTexCoord").outputs["Object"]
-    mottle = g.node("ShaderNodeTexNoise", {"Vector": where, "Scale": scale, "Detail": 3.0}).outputs["Fac"]
-    surface = g.mix(g.smoothstep(0.3, 0.7, mottle), g.scale(colour, 0.8), g.scale(colour, 1.1))
+    surface = colour = g.node("ShaderNodeAttribute", attribute_name=COLOUR).outputs["Color"]
+    if scale:
+        where = g.node("ShaderNodeTexCoord").outputs["Object"]
+        mottle = g.node("ShaderNodeTexNoise", {"Vector": where, "Scale": scale, "Detail": 2.0}).outputs["Fac"]
+        surface = g.mix(g.smoothstep(0.3, 0.7, mottle), g.scale(colour, 0.75), g.scale(colour, 1.15))
     if not windows:
         g.set(bsdf.inputs["Base Color"], surface)
         bsdf.inputs["Roughness"].default_value = roughness
@@ -49,13 +52,18 @@ def _coloured(name, roughness, scale, windows):
     return material
 
 
-def facade(windows):
-    """Walls in the building's colour, with (facades) or without (gables) windows."""
-    return _once("facade" if windows else "gable", lambda name: _coloured(name, 0.85, 2.0, windows))
+def windowed_facade():
+    """Walls in the building's colour with the window grid."""
+    return _once("facade", lambda name: _coloured(name, 0.85, windows=True))
+
+
+def gable():
+    """Walls in the building's colour without windows (above the eaves)."""
+    return _once("gable", lambda name: _coloured(name, 0.85))
 
 
 def roof():
-    return _once("roof", lambda name: _coloured(name, 0.8, 5.0, False))
+    return _once("roof", lambda name: _coloured(name, 0.8, scale=5.0))
 
 
 def street():

@@ -63,13 +63,14 @@ class Pieces:
             self.tube(a, b, radius, radius, sides, slot, colour)
 
     def object(self, name, materials, collection):
-        """The gathered parts as one mesh object (None when there are none)."""
+        """The gathered parts as one mesh object with the materials that ``materials`` (functions, called
+        only when there are parts) give; None when there are none."""
         if not self.faces:
             return None
         mesh = bpy.data.meshes.new(name)
         mesh.from_pydata(self.corners, [], self.faces)
         for material in materials:
-            mesh.materials.append(material)
+            mesh.materials.append(material())
         mesh.polygons.foreach_set("material_index", self.slots)
         colours = mesh.color_attributes.new(COLOUR, "FLOAT_COLOR", "POINT")
         colours.data.foreach_set("color", [v for c in self.colours for v in c])

@@ -40,7 +40,7 @@ def _rotor(name, diameter, collection):
             faces += [(first + i, first + (i + 1) % 4, first + 4 + (i + 1) % 4, first + 4 + i) for i in range(4)]
         faces.append((8, 9, 10, 11))
         rotor.add(corners, faces)
-    return rotor.object(name, [materials.white()], collection)
+    return rotor.object(name, [materials.white], collection)
 
 
 def build(specs, heights, rng, collection):
@@ -67,4 +67,4 @@ def build(specs, heights, rng, collection):
             facing = math.degrees(math.atan2(front.x, front.y))
             rotor.rotation_euler = (math.pi / 2, math.radians(180.0 - facing), rng.uniform(0, 2 * math.pi))
             number += 1
-    static.object("turbines", [materials.white()], collection)
+    static.object("turbines", [materials.white], collection)
