@@ -4,7 +4,7 @@ lattice towers with two cross-arms a side, four conductors and an earth wire on 
 rails; ``lamps``: lamp posts, arms to the left of the line's direction.
 
 Wires hang between their attachment points as catenaries whose mid-span sag is ``sag`` of the span.
-Poles, lattice bars and wires are real geometry a centimetre or more thick, so like twigs they keep
+Poles, lattice bars and wires are real geometry two centimetres or more thick, so like twigs they keep
 exact depth, flow and occlusion where they are thinner than a pixel (the super-resolved ground truth
 shows their coverage). All static world.
 """
