@@ -8,9 +8,10 @@ it checks the manifest and every file, renders nothing, and rewrites the dataset
 Target: a resumed run costs < 2 % of the full run.
 
 One long sequence (``--long`` frames, one worker): the resume after a SIGKILL at 90 % of its frames, as
-a share of the whole run (target <= 15 % for 20 frames: it renders the frames left, and exports the
-sequence); and its speed-up on several workers (one per GPU, or 2 on the CPU), which cut it in pieces.
-Last, the manifest of a 100000-frame batch: its size and how long it takes to read.
+a share of the whole run (target <= 15 % for 20 frames: it renders and exports the frames left, and
+makes the sequence's own files again); and its speed-up on several workers (one per GPU, or 2 on the CPU),
+which cut it in pieces. Last, the manifest of a 100000-frame batch (a render and an export line a frame):
+its size and how long it takes to read.
 
     .venv/bin/python benchmarks/batch_scaling.py [--count 4] [--frames 6] [--long 20] [--resolution 160x120] [--samples 16]
 """
@@ -71,16 +72,19 @@ def killed_after(args: list[str], frames: int) -> None:
     time.sleep(1)  # its workers die with it
 
 
-def manifest_cost(folder: Path, frames: int = 100_000) -> tuple[float, float]:
-    """(MB, seconds to load) of the manifest of ``frames`` stereo frames (1000 sequences)."""
+def manifest_cost(folder: Path, model: Path, frames: int = 100_000) -> tuple[float, float]:
+    """(MB, seconds to load) of the manifest of ``frames`` stereo frames (1000 sequences), each frame with a
+    render and an export line like those of frame 2 of the finished root ``model``."""
     folder.mkdir()
-    entry = {"blender": "5.3.1", "blendgen": "0.1.0", "kind": "frame", "recipe": "0" * 20}
+    lines = [json.loads(line) for line in (model / "manifest.jsonl").read_text().splitlines()]
+    like = [next(e for e in lines if e["kind"] == kind and e.get("frame") == 2) for kind in ("frame", "export")]
     with open(folder / "manifest.jsonl", "w") as handle:
         for k in range(frames):
             name, frame = f"bench_{k // 100:03d}", k % 100 + 1
-            files = {f"renders/{name}/{view}/frame_{frame:04d}.{ext}": 40000 for view in ("left", "right")
-                     for ext in ("exr", "png")}
-            handle.write(json.dumps({**entry, "sequence": name, "frame": frame, "files": files}) + "\n")
+            for entry in like:
+                text = json.dumps({**entry, "sequence": name, "frame": frame})
+                handle.write(text.replace(f"/{entry['sequence']}/", f"/{name}/").replace("_0002.", f"_{frame:04d}.")
+                             + "\n")
     tic = time.perf_counter()
     Manifest.load(folder)
     return (folder / "manifest.jsonl").stat().st_size / 1e6, time.perf_counter() - tic
@@ -123,8 +127,8 @@ def main() -> int:
         print(f"1 sequence x {args.long} frames, 1 worker: {args.long / whole:.2f} frames/s; the resume after a kill "
               f"at 90 % costs {resume / whole:.1%} of the whole run (target <= 15 %); on 2 workers "
               f"{whole / spread:.2f} x the speed of 1")
-        size, seconds = manifest_cost(work / "manifest")
-        print(f"manifest of 100000 stereo frames: {size:.0f} MB, read in {seconds:.2f} s")
+        size, seconds = manifest_cost(work / "manifest", work / "long")
+        print(f"manifest of 100000 stereo frames (rendered and exported): {size:.0f} MB, read in {seconds:.2f} s")
         gpus = gpu_count()
         if gpus:
             recipe = batch_recipe(work, args.frames, resolution, args.samples, "gpu")

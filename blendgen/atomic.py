@@ -8,10 +8,12 @@ recipe, a metadata file or a link planted in the output tree can make blendgen w
 
 from __future__ import annotations
 
+import glob
 import os
 import re
 import secrets
 import shutil
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -21,6 +23,7 @@ from blendgen.errors import UserError
 # ours (below), and Blender's own while it saves a .blend file
 _TEMPORARY = re.compile(r"\..*\.tmp-[0-9a-f]{8}(\..*)?|.*\.blend@")
 _ROOT: list[str] = []  # the folder this process may write under (none: unconfined)
+_COLLECTED = threading.local()  # .paths: where this thread's block of collect_written gathers paths
 
 
 class OutsideRoot(UserError):
@@ -87,6 +90,24 @@ def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+    in_place(path)
+
+
+def in_place(path: Path) -> None:
+    """Tell collect_written that ``path`` is in place, complete (atomic_write does, for every file it writes)."""
+    paths = getattr(_COLLECTED, "paths", None)
+    if paths is not None:
+        paths.append(path)
+
+
+@contextmanager
+def collect_written(paths: list[Path]) -> Iterator[None]:
+    """Append to ``paths`` every file that this thread puts in place (``in_place``) while the block runs."""
+    _COLLECTED.paths = paths
+    try:
+        yield
+    finally:
+        _COLLECTED.paths = None
 
 
 @contextmanager
@@ -107,6 +128,15 @@ def remove(path: str | os.PathLike) -> None:
         os.unlink(path)
     else:
         shutil.rmtree(path)  # unlinks the links inside, never follows them
+
+
+def remove_temporaries_of(path: str | os.PathLike) -> None:
+    """Delete the temporary files that writers of ``path`` killed mid-write left beside it."""
+    path = Path(path)
+    check_inside(path.parent)
+    for tmp in path.parent.glob(f".{glob.escape(path.stem)}.tmp-*{glob.escape(path.suffix)}"):
+        if _TEMPORARY.fullmatch(tmp.name):
+            tmp.unlink()
 
 
 def remove_temporaries(folder: str | os.PathLike) -> None:

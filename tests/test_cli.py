@@ -249,7 +249,7 @@ def test_progress_in_a_log_is_plain_lines_and_blender_warnings_in_blendgen_words
                       result.stderr, re.MULTILINE) == ["1", "2"], result.stderr
 
 
-def test_progress_weighs_each_kind_of_frame_and_takes_back_retried_and_failed_units():
+def test_progress_weighs_each_kind_of_frame_and_takes_back_failed_units():
     import io
 
     from blendgen.orchestrate.progress import Progress
@@ -266,8 +266,6 @@ def test_progress_weighs_each_kind_of_frame_and_takes_back_retried_and_failed_un
     progress.frame(render, 4, 2.0)
     progress.frame(export, 1, 0.5)
     assert progress.summary().startswith("rendered 4/4 (2.00 s/frame), exported 1/4 (0.50 s/frame), units 1/2, ")
-    progress.restart(export)  # a retry counts its frames again
-    assert "exported 0/4 (0.50 s/frame), units 1/2" in progress.summary()
     progress.fail(export)
     assert progress.summary() == "rendered 4/4 (2.00 s/frame), units 1/1, 1 failed, ETA 0:00:00"
     assert progress.stream.getvalue().splitlines()[0].startswith("render a 1-4: frame 1 in 2.00 s; rendered 1/4")

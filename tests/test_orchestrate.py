@@ -239,6 +239,7 @@ def test_run_options_are_checked_in_one_line(tmp_path):
 LONG = tiny_recipe(name="long", frames=24, resolution=[32, 24], render={"samples": 1})
 LONG["drones"] = [d for d in LONG["drones"] if "speed" not in d["flight"]]  # bravo's path is 0.96 s long
 REPORTED = re.compile(r"^render long \d+-\d+: frame (\d+) in ", re.MULTILINE)
+EXPORTED = re.compile(r"^export long: frame (\d+) in ", re.MULTILINE)
 
 
 @pytest.fixture(scope="module")
@@ -307,6 +308,34 @@ def test_sigkill_at_random_frames_then_resume_renders_only_the_missing_frames_an
     assert compared_files(out) == reference  # no stray file either (e.g. a scene.blend1)
     starts = [e["unit"] for e in events(out) if e["event"] == "start" and e["unit"].startswith("render")]
     assert len(starts) >= len(kills) + 1 and all(name.startswith("render long ") for name in starts)
+
+
+def test_sigkill_during_the_export_then_resume_exports_only_the_frames_left_and_the_same_bytes(long_sequence,
+                                                                                               tmp_path):
+    recipe, reference = long_sequence
+    out = tmp_path / "out"
+    argv = [sys.executable, "-m", "blendgen", "render", str(recipe), "-o", str(out), "--workers", "1"]
+    process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    exported = []
+    for line in process.stderr:
+        exported += [int(f) for f in EXPORTED.findall(line)]
+        if len(exported) >= 10:
+            process.kill()  # SIGKILL, with frames 1-10 exported and recorded (they are shown once recorded)
+            break
+    assert process.wait() == -signal.SIGKILL
+    wait_for(lambda: not workers_running(), timeout=30)
+    lines = [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
+    kept = {name: (out / name).stat().st_ino for e in lines if e["kind"] == "export" for name in e["files"]}
+    result = subprocess.run(argv, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert {name: (out / name).stat().st_ino for name in kept} == kept  # not written again
+    again = [int(f) for f in EXPORTED.findall(result.stderr)]
+    # the frames left, but those the killed export wrote and had no time to show (recorded, or found whole)
+    assert again == sorted(again) and again[-1] == 24 and not set(again) & set(exported)
+    assert not REPORTED.findall(result.stderr)  # every frame was rendered
+    assert compared_files(out) == reference  # the sequence's own files too (labels, MOT, flow colours)
+    lines = [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
+    assert sorted(e["frame"] for e in lines if e["kind"] == "export" and "frame" in e) == list(range(1, 25))
 
 
 def test_one_sequence_on_three_workers_is_cut_in_three_and_gives_the_bytes_of_one(long_sequence, tmp_path):

@@ -292,6 +292,31 @@ def test_grey_card_video_is_decoded_into_the_final_frames(grey_card, tmp_path):
 
 
 @pytest.mark.render
+def test_a_resumed_export_writes_only_the_frames_left_and_the_bytes_of_one_export(grey_card, tmp_path):
+    from blendgen.export.sequence import export_sequence
+    from conftest import compared_files
+
+    sensor = {"exposure": {"mode": "auto", "speed": 0.5}, "compression": {"codec": "h264", "crf": 30}}
+    _export(grey_card, tmp_path / "whole", sensor, preview=True)
+    _export(grey_card, tmp_path / "killed", sensor, preview=True)
+    root, states = tmp_path / "killed", {}
+
+    def killed_after_frame_1(frame, seconds, exported):
+        states[frame] = json.loads(json.dumps(exported.state))  # as the manifest keeps it
+        raise KeyboardInterrupt  # frame 2's writes are on their way
+
+    with pytest.raises(KeyboardInterrupt):
+        export_sequence(root / "renders" / "card", root, log=lambda _: None, on_frame=killed_after_frame_1)
+    assert set(states) == {1} and "meter" in states[1]
+    depth = (root / "training" / "depth" / "card" / "frame_0001.dpt").stat().st_ino
+    again = []
+    export_sequence(root / "renders" / "card", root, log=lambda _: None, done=states,
+                    on_frame=lambda frame, seconds, exported: again.append(frame))
+    assert again == [2, 3] and (root / "training" / "depth" / "card" / "frame_0001.dpt").stat().st_ino == depth
+    assert compared_files(root) == compared_files(tmp_path / "whole")  # auto exposure, videos and all
+
+
+@pytest.mark.render
 def test_preview_video_and_its_link_in_the_report(grey_card, tmp_path):
     from blendgen.export.video import read_video
     from blendgen.stats import compute_stats

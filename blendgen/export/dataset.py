@@ -4,7 +4,6 @@ the MOTChallenge seqmap, torchvision's layouts)."""
 from __future__ import annotations
 
 from collections.abc import Callable
-from functools import partial
 from pathlib import Path
 
 from blendgen.conventions import frame_name
@@ -36,7 +35,8 @@ def export_dataset(root: str | Path, outputs: dict | None = None, log: Callable[
     (write_annotations). ``outputs`` overrides flags of every sequence's recipe; ``on_frame(sequence, frame,
     seconds)`` follows progress. Returns the YOLO splits."""
     for seq in rendered_sequences(root) if sequences is None else sequences:
-        export_sequence(seq, root, outputs, log, partial(on_frame, seq.name) if on_frame else None)
+        export_sequence(seq, root, outputs, log,  # called back while seq is this one
+                        None if on_frame is None else lambda frame, seconds, _: on_frame(seq.name, frame, seconds))
     return write_annotations(root, outputs, log)
 
 

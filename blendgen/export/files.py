@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from blendgen.atomic import atomic_write
+from blendgen.atomic import atomic_write, in_place
 from blendgen.formats.masks import read_png_rgb, write_png_rgb
 
 
@@ -30,6 +30,7 @@ def read_json(path: Path):
 def link_or_copy(src: Path, dst: Path) -> None:
     """Make ``dst`` a hard link to ``src`` (a copy where linking is impossible, e.g. across devices)."""
     if dst.exists() and os.path.samefile(src, dst):
+        in_place(dst)
         return  # renaming a link onto itself would leave the temporary behind
     with atomic_write(dst) as tmp:
         try:

@@ -87,18 +87,22 @@ def _write_final(src: Path, destinations: list[Path], stops: float, noise: float
 
 class FinalPass:
     """One sequence's final pass: ``jobs(frame)`` writes a frame's images, ``finish()`` what needs the whole
-    sequence (its videos), once every frame's jobs are done."""
+    sequence (its videos, which replace every frame's images: with them, the pass is made whole every time),
+    once every frame's jobs are done."""
 
-    def __init__(self, seq: RenderedSequence, training: Callable[[str, int, str], Path], video: Path):
+    def __init__(self, seq: RenderedSequence, training: Callable[[str, int, str], Path], video: Path,
+                 meters: dict[int, float] | None = None):
+        """``meters``: frames' auto-exposure meters known already (``state``), which are not metered again."""
         self.seq, self.training, self.video = seq, training, video
         self.final = seq.final
         self.seed = seq.metadata["recipe"]["seed"]
         self.views = [v for v in PRODUCTS if v == "left" or seq.stereo]
         self.sensor = self._sensor() if self.final is not None and sensor_enabled(seq.metadata["recipe"]) else None
+        self.meters: list[float] | None = None  # each frame's, with auto exposure
         if self.sensor is not None:
             width, height = seq.size
             self.falloff = {v: model.falloff(self.sensor["vignetting"], seq.K(v), width, height) for v in self.views}
-            self.exposures = self._exposures()
+            self.exposures = self._exposures(meters or {})
 
     def _sensor(self) -> dict:
         """The metadata's sensor block, checked as a recipe's is."""
@@ -115,18 +119,23 @@ class FinalPass:
     def _linear(self, view: str, frame: int) -> np.ndarray:
         return read_linear(self._source(view, frame), self.seq.metadata["recipe"]["render"]["exposure"])
 
-    def _exposures(self) -> list[float]:
-        """Each frame's EV: the controller's (auto exposure meters the left view after the lens stage) plus
-        the frame's exposure jitter."""
+    def _exposures(self, known: dict[int, float]) -> list[float]:
+        """Each frame's EV: the controller's (auto exposure meters the left view after the lens stage; the
+        ``known`` meters are taken as they are) plus the frame's exposure jitter."""
         exposure, frames = self.sensor["exposure"], range(1, self.seq.frame_count + 1)
         meters = [0.0] * len(frames)
         if exposure["mode"] == "auto":
             K = self.seq.K("left")
-            meters = [model.meter(model.lens(self._linear("left", f), self.sensor, self.falloff["left"], K), exposure)
-                      for f in frames]
+            self.meters = meters = [known[f] if f in known else
+                                    model.meter(model.lens(self._linear("left", f), self.sensor, self.falloff["left"],
+                                                           K), exposure) for f in frames]
         jitter = self.final["exposure_jitter"]
         return [ev + exposure_stops(self.seed, f, jitter) for ev, f in zip(model.exposure_values(meters, exposure),
                                                                             frames)]
+
+    def state(self, frame: int) -> dict:
+        """What a resumed export needs of the frame to make the others' images: its auto-exposure meter."""
+        return {} if self.meters is None else {"meter": self.meters[frame - 1]}
 
     def _destinations(self, view: str, frame: int) -> list[Path]:
         return [self.training(name, frame, ".png") for name in PRODUCTS[view]]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from collections.abc import Callable
@@ -13,7 +14,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from blendgen.atomic import remove
+from blendgen.atomic import collect_written, remove, remove_temporaries, remove_temporaries_of
 from blendgen.conventions import frame_name
 from blendgen.export import depth as depth_products
 from blendgen.export.corridor import corridor_csv
@@ -78,6 +79,14 @@ class _Layout:
         files = [self.labels, self.calibration, self.corridor, self.mot, self.visdrone, self.localisation,
                  self.spring.folder, self.video]
         return sorted(folders) + [p for p in files if p.exists() or p.is_symlink()]
+
+    def remove_temporaries(self) -> None:
+        """Delete what writers of this sequence's export that were killed mid-write left (its files stay)."""
+        for path in self.existing():
+            if path.is_dir() and not path.is_symlink():
+                remove_temporaries(path)
+        for path in (self.labels, self.calibration, self.corridor, self.visdrone, self.localisation):
+            remove_temporaries_of(path)
 
 
 def sequence_files(root: str | Path, sequence: str) -> list[Path]:
@@ -218,16 +227,15 @@ def _flow_jobs(out: _Layout, seq: RenderedSequence, flags: dict, index: int, cur
     return jobs
 
 
-def _frame_jobs(out, seq, flags, final: FinalPass, index, current: _Frame, previous: _Frame | None,
+def _frame_jobs(out, seq, flags, index, current: _Frame, previous: _Frame | None,
                 following: _Frame | None) -> list[Callable[[], None]]:
-    """Every file write of the frame at 0-based ``index``, as independent jobs."""
+    """Every file write of the frame at 0-based ``index`` but its final pass, as independent jobs."""
     frame = index + 1
     K = seq.K("left")
     jobs = [partial(place_rgb_png, seq.png("left", frame), out.training("clean", frame, ".png"))]
     if seq.stereo:
         jobs += [partial(place_rgb_png, seq.png("left", frame), out.training("clean_left", frame, ".png")),
                  partial(place_rgb_png, seq.png("right", frame), out.training("clean_right", frame, ".png"))]
-    jobs += final.jobs(frame)
     if flags["flow"]:
         jobs += _flow_jobs(out, seq, flags, index, current, previous, following)
     if flags["depth"]:
@@ -254,78 +262,116 @@ def _frame_jobs(out, seq, flags, final: FinalPass, index, current: _Frame, previ
     return jobs
 
 
+@dataclass
+class ExportedFrame:
+    """A frame's export: the files it wrote, and ``state``, what the sequence's own files need of the frame
+    (JSON: its label records as text, its forward flow's colour-scale counts, its auto-exposure meter), so
+    that a resumed export makes them without reading the frame again."""
+    files: list[Path]
+    state: dict
+
+
+def _collected(job: Callable[[], None], files: list[Path]) -> None:
+    with collect_written(files):
+        job()
+
+
 def export_sequence(source: str | Path | RenderedSequence, root: str | Path, outputs: dict | None = None,
                     log: Callable[[str], None] = print,
-                    on_frame: Callable[[int, float], None] | None = None) -> None:
+                    on_frame: Callable[[int, float, ExportedFrame], None] | None = None,
+                    done: dict[int, dict] | None = None) -> None:
     """Export ``source`` (a ``renders/<seq>/`` folder, or the RenderedSequence loaded from one) into the
-    dataset at ``root``; ``on_frame(frame, seconds)`` follows progress, once each frame's files are written.
+    dataset at ``root``; ``on_frame(frame, seconds, exported)`` follows progress, once each frame's files
+    are written.
 
-    ``outputs`` overrides some of the recipe's ``outputs`` flags (see blendgen.export.outputs). Removes
-    what an earlier export of the sequence wrote, then writes the per-frame ``training/`` products, the
-    canonical labels and the per-sequence annotation files (MOT, VisDrone, localisation); COCO and YOLO
-    span all sequences, as do torchvision's layouts (see blendgen.export.dataset.write_annotations).
+    ``outputs`` overrides some of the recipe's ``outputs`` flags (see blendgen.export.outputs). Writes the
+    per-frame ``training/`` products, then the sequence's own files: the canonical labels, the per-sequence
+    annotation files (MOT, VisDrone, localisation), the flow colour images (one scale per sequence), the
+    videos; COCO and YOLO span all sequences, as do torchvision's layouts (see
+    blendgen.export.dataset.write_annotations). ``done`` ({frame: its ExportedFrame.state}) resumes an
+    export of the same renders and outputs: those frames' files are in place and are not written again
+    (their neighbours are read where a frame left to write needs them); without it, what an earlier export
+    of the sequence wrote is removed first.
     """
     seq = source if isinstance(source, RenderedSequence) else RenderedSequence.load(source)
     flags = resolve_outputs(seq.metadata, outputs)
     out = _Layout(Path(root), seq.name)
-    remove_sequence_export(root, seq.name)
-    final = FinalPass(seq, out.training, out.video)
+    done = done or {}
+    if done:
+        out.remove_temporaries()
+    else:
+        remove_sequence_export(root, seq.name)
+    final = FinalPass(seq, out.training, out.video, {f: s["meter"] for f, s in done.items() if "meter" in s})
     meshes = load_meshes(seq.directory / "meshes.npz")
     width, height = seq.size
-    records: list[dict] = []
+    count = seq.frame_count
+    states = dict(done)
+    # the frames to read: those left to write and their neighbours (occlusions test against t-1 and t+1)
+    read = {g for f in range(1, count + 1) if f not in done for g in (f - 1, f, f + 1) if 1 <= g <= count}
     # Files are encoded and written on worker threads (PNG encoding and NumPy release the GIL)
     # while the main thread reads the next EXRs; a frame's writes are awaited after the next
     # frame's are submitted, so at most three frames of arrays are held (the previous, the current
     # and the next one, whose depths the occlusion tests read), super-resolved samples of two.
     last = time.monotonic()
 
-    def written(frame):
+    def written(frame, futures, files, state, scale):
         nonlocal last
+        for future in futures:
+            future.result()  # re-raises a failed write
+        if frame in done:
+            return
+        if scale is not None:
+            state["flow_scale"] = scale.counts.tolist()
+        states[frame] = state
         now = time.monotonic()
         if on_frame is not None:
-            on_frame(frame, now - last)
+            on_frame(frame, now - last, ExportedFrame(sorted(files), state))
         last = now
 
-    scales: list[FlowScale] = []  # one per frame with forward flow, each added to on a worker thread
     with ThreadPoolExecutor(max_workers=len(os.sched_getaffinity(0))) as pool:
-        pending: list = []
-        previous, current = None, _read_frame(seq, 0, flags)
-        for index in range(seq.frame_count):
-            # the occlusions of frame t test against the depth of t-1 and t+1: read one frame ahead
-            following = _read_frame(seq, index + 1, flags) if index + 1 < seq.frame_count else None
-            jobs = _frame_jobs(out, seq, flags, final, index, current, previous, following)
-            submitted = [pool.submit(job) for job in jobs]
-            if flags["flow"] and following is not None:  # the sequence's flow colour scale, frame by frame
-                scales.append(FlowScale())
-                submitted.append(pool.submit(scales[-1].add, current.left.forward))
-            records += frame_records(seq.metadata["frames"][index], seq.drones(), current.ids,
-                                     meshes, seq.lens("left"), width, height)
-            for future in pending:
-                future.result()  # re-raises a failed write
-            if pending:
-                written(index)  # the previous frame's
-            current.fine = None  # the jobs hold what they need of it
-            pending, previous, current = submitted, current, following
-        for future in pending:
-            future.result()
+        pending = None
+        previous, current = None, _read_frame(seq, 0, flags) if 1 in read else None
+        for index in range(count):
+            frame = index + 1
+            following = _read_frame(seq, index + 1, flags) if frame + 1 in read else None
+            # a final pass through a video codec is made whole every time: finish() codes it as one video
+            futures = [pool.submit(job) for job in final.jobs(frame)] if final.videos() else []
+            files: list[Path] = []
+            state, scale = {}, None
+            if frame not in done:
+                jobs = _frame_jobs(out, seq, flags, index, current, previous, following)
+                jobs += [] if final.videos() else final.jobs(frame)
+                futures += [pool.submit(_collected, job, files) for job in jobs]
+                if flags["flow"] and following is not None:  # the sequence's flow colour scale, frame by frame
+                    scale = FlowScale()
+                    futures.append(pool.submit(scale.add, current.left.forward))
+                records = frame_records(seq.metadata["frames"][index], seq.drones(), current.ids, meshes,
+                                        seq.lens("left"), width, height)
+                state = {"labels": json.dumps(records, allow_nan=False), **final.state(frame)}
+            if pending is not None:
+                written(*pending)  # the previous frame's
+            if current is not None:
+                current.fine = None  # the jobs hold what they need of it
+            pending, previous, current = (frame, futures, files, state, scale), current, following
+        written(*pending)
     final.finish()
     if flags["flow"]:  # one colour scale for the whole sequence: once all its flow is written
         scale = FlowScale()
-        for one in scales:
-            scale.merge(one)
+        for frame in range(1, count):
+            scale.counts += np.asarray(states[frame]["flow_scale"], np.int64)
         write_sequence_flow_viz([(out.training("flow", f, ".flo"), out.training("flow_viz", f, ".png"))
-                                 for f in range(1, seq.frame_count)], scale.value())
+                                 for f in range(1, count)], scale.value())
     if flags["preview"]:
-        write_preview(out.video / "preview.mp4", out.training, seq.frame_count, seq.size, seq.metadata["fps"], flags,
+        write_preview(out.video / "preview.mp4", out.training, count, seq.size, seq.metadata["fps"], flags,
                       final.final is not None)
-    written(seq.frame_count)  # the last frame's, with the sequence's flow colour images and its preview
     if seq.supersample > 1:
         link_spring_tree(seq, out.spring, out.training)
-    labels = labels_document(seq.name, width, height, seq.metadata["fps"], seq.frame_count, records)
+    records = [r for frame in range(1, count + 1) for r in json.loads(states[frame]["labels"])]
+    labels = labels_document(seq.name, width, height, seq.metadata["fps"], count, records)
     write_text(out.labels, labels_json(labels))
     write_calibration(out.calibration, seq.lens("left"), width, height,
                       seq.metadata["baseline"] if seq.stereo else None)
-    clean = [out.training("clean", frame, ".png") for frame in range(1, seq.frame_count + 1)]
+    clean = [out.training("clean", frame, ".png") for frame in range(1, count + 1)]
     if flags["mot"]:
         write_mot(out.mot, labels, clean)
     if flags["visdrone"]:
@@ -334,4 +380,4 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
         write_text(out.localisation, localisation_csv(labels))
     if seq.metadata.get("scene") == "corridor":
         write_text(out.corridor, corridor_csv(seq.metadata))
-    log(f"exported {seq.name}: {seq.frame_count} frames -> {out.root}")
+    log(f"exported {seq.name}: {count} frames -> {out.root}")

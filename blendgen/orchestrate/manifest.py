@@ -1,13 +1,15 @@
 """The dataset's manifest, ``DIR/manifest.jsonl``: one JSON line per finished piece of work.
 
-A piece is a rendered frame of a sequence (``"frame": N``; frame 1 with the sequence's own files), a
-sequence's export, or the dataset-wide annotations (COCO, YOLO; sequence ``*``). Its line records what
-made it (the recipe's hash, the blendgen and Blender versions; for the annotations, the exported
-sequences they cover) and what it wrote (every file, relative to DIR, with its size). A piece is done
-when its line is there, made the same way, and every file it lists is there with that size: that is
-what a rerun skips. Lines are only ever appended, by the one process that runs the batch, and flushed
-to disk one by one, a frame's as soon as its worker reports it; a line cut short by a crash is ignored.
-A ``reset`` line forgets a sequence's earlier lines (``--overwrite``).
+A piece is a rendered frame of a sequence (kind ``frame``, ``"frame": N``; frame 1 with the sequence's own
+files), an exported frame (kind ``export``, ``"frame": N``, with its ``state``: what the sequence's own
+export files need of it, blendgen.export.sequence.ExportedFrame), a sequence's export (kind ``export``,
+no frame: the sequence's own files, those its frames' lines do not list), or the dataset-wide annotations
+(COCO, YOLO; sequence ``*``). Its line records what made it (the recipe's hash, the blendgen and Blender
+versions; for the annotations, the exported sequences they cover) and what it wrote (every file, relative
+to DIR, with its size). A piece is done when its line is there, made the same way, and every file it lists
+is there with that size: that is what a rerun skips. Lines are only ever appended, by the one process that
+runs the batch, and flushed to disk one by one, a frame's as soon as its worker reports it; a line cut
+short by a crash is ignored. A ``reset`` line forgets a sequence's earlier lines (``--overwrite``).
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ class Manifest:
 
     @staticmethod
     def key(entry: dict) -> tuple:
-        """("frame", sequence, N), ("export", sequence) or ANNOTATIONS."""
+        """("frame", sequence, N), ("export", sequence, N), ("export", sequence) or ANNOTATIONS."""
         return entry["kind"], entry["sequence"], *([entry["frame"]] if "frame" in entry else [])
 
     def _apply(self, entry: dict) -> None:
@@ -84,8 +86,8 @@ class Manifest:
         return self.origins.get(sequence)
 
     def exported(self) -> dict[str, str]:
-        """{sequence: recipe hash} of the recorded exports."""
-        return {e["sequence"]: e["recipe"] for e in self.entries.values() if e["kind"] == "export"}
+        """{sequence: recipe hash} of the recorded exports (of whole sequences)."""
+        return {e["sequence"]: e["recipe"] for e in self.entries.values() if e["kind"] == "export" and "frame" not in e}
 
     def done(self, key: tuple, made: dict) -> bool:
         """Whether ``key`` is finished, made as ``made`` says (fields of its line), with all its files

@@ -31,7 +31,8 @@ def clock(seconds: float) -> str:
 
 class Progress:
     """``work``: the frames of each unit to run (a Unit: kind, name). A unit is done when all its frames
-    are; ``restart`` (a retried export) and ``fail`` take back what a unit had counted."""
+    are; ``fail`` takes back what a unit had counted (a retried unit keeps its frames: they are recorded
+    and not made again)."""
 
     def __init__(self, work: dict, stream=None):
         self.stream = stream or sys.stderr
@@ -107,11 +108,6 @@ class Progress:
             self._show()
         else:
             self.message(f"{unit.name}: frame {frame} in {seconds:.2f} s; {self.summary()}")
-
-    def restart(self, unit) -> None:
-        """The unit runs again from its start."""
-        self._count(unit, 0)
-        self._show()
 
     def fail(self, unit) -> None:
         """The unit failed for good: its frames leave the count."""

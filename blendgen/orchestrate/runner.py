@@ -111,16 +111,43 @@ class Run:
         return {name: [f for f in range(1, recipe["frames"] + 1) if not self.frame_done(name, f)]
                 for name, recipe in self.recipes.items()}
 
+    def exported(self, sequence: str) -> dict[int, dict]:
+        """{frame: its recorded state} of the sequence's frames exported already (made as this run makes
+        them, their files in place)."""
+        made = self.made(sequence)
+        return {f: self.manifest.entries[("export", sequence, f)]["state"]
+                for f in range(1, self.recipes[sequence]["frames"] + 1)
+                if self.manifest.done(("export", sequence, f), made)}
+
     def exports(self, missing: dict[str, list[int]]) -> list[Unit]:
         if not self.options.export:
             return []
-        return [Unit("export", name) for name in self.recipes
-                if missing[name] or not self.manifest.done(("export", name), self.made(name))]
+        return [Unit("export", name) for name in self.recipes if missing[name] or
+                not self.manifest.done(("export", name), self.made(name)) or
+                len(self.exported(name)) < self.recipes[name]["frames"]]
+
+    def record_exported(self, sequence: str, event: dict) -> None:
+        """Record an exported frame (unless this machine does not see its files: it is exported again)."""
+        try:
+            sizes = file_sizes(self.root, event["files"])
+        except OSError:
+            return
+        self.manifest.record({"kind": "export", "sequence": sequence, "frame": event["frame"], **self.made(sequence),
+                              "files": sizes, "state": event["state"]})
+
+    def record_export(self, sequence: str) -> None:
+        """Record a finished export with the sequence's own files: those that its frames' lines do not list."""
+        frames = {name for frame in range(1, self.recipes[sequence]["frames"] + 1)
+                  for name in self.manifest.entries.get(("export", sequence, frame), {"files": {}})["files"]}
+        own = [p for p in sequence_files(self.root, sequence) if p.relative_to(self.root).as_posix() not in frames]
+        self.manifest.record({"kind": "export", "sequence": sequence, **self.made(sequence),
+                              "files": file_sizes(self.root, own)})
 
     def spec(self, unit: Unit, threads: int | None) -> dict:
         log = None if self.options.verbose else str(self.root / "logs" / f"{unit.stem}.log")
-        if unit.kind == "export":
-            return {"kind": "export", "root": str(self.root), "sequence": unit.sequence, "log": log}
+        if unit.kind == "export":  # a retry, too, exports only the frames not recorded yet
+            done = {str(frame): state for frame, state in self.exported(unit.sequence).items()}
+            return {"kind": "export", "root": str(self.root), "sequence": unit.sequence, "done": done, "log": log}
         frames = [f for f in range(unit.first, unit.last + 1) if not self.frame_done(unit.sequence, f)]  # a retry:
         return {"kind": "render", "root": str(self.root), "recipe": self.recipes[unit.sequence],  # those left
                 "frames": frames, "threads": threads, "blender": self.versions["blender"], "log": log}
@@ -169,7 +196,8 @@ class Run:
                             for name in self.recipes}
             self.pending = [u for u in units if u.kind == "render" or not self.waiting[u.sequence]]
             self.blocked = [u for u in units if u not in self.pending]  # exports whose renders are still to come
-            frames = {u: u.frames if u.kind == "render" else self.recipes[u.sequence]["frames"] for u in units}
+            frames = {u: u.frames if u.kind == "render" else self.recipes[u.sequence]["frames"] -
+                      len(self.exported(u.sequence)) for u in units}
             self.progress = Progress(frames, self.progress_stream)
             if not units:
                 self.progress.message(f"blendgen: {self.root}: every unit is done already")
@@ -212,8 +240,10 @@ class Run:
         if kind == "start":
             self.log.write(unit, "start", host=event["host"], pid=event["pid"], attempt=self.attempts[unit])
         elif kind == "frame":
-            if unit.kind == "render":  # recorded first: a frame shown as rendered is never rendered again
+            if unit.kind == "render":  # recorded first: a frame shown as done is never made again
                 self.record_frame(unit.sequence, event["frame"])
+            else:
+                self.record_exported(unit.sequence, event)
             progress.frame(unit, event["frame"], event["seconds"])
         elif kind == "done":
             self.devices[unit] = event["device"]
@@ -253,10 +283,8 @@ class Run:
                               "files": file_sizes(self.root, files)})
 
     def cleanup(self, unit: Unit) -> None:
-        """Remove what a killed or failed unit left half-written."""
+        """Remove what a killed or failed unit left half-written (an export removes its own when it resumes)."""
         self.remove_temporaries(unit.sequence)
-        if unit.kind == "export":
-            remove_sequence_export(self.root, unit.sequence)
 
     def finish(self, unit: Unit, event: dict, seconds: float) -> str:
         """Record a unit that exited: "done", "retry" or "failed"."""
@@ -266,8 +294,7 @@ class Run:
             unseen = self.unseen(unit)
             if not unseen:
                 if unit.kind == "export":
-                    self.manifest.record({"kind": "export", "sequence": unit.sequence, **self.made(unit.sequence),
-                                          "files": file_sizes(self.root, sequence_files(self.root, unit.sequence))})
+                    self.record_export(unit.sequence)
                 else:
                     self.remove_temporaries(unit.sequence)  # an earlier attempt's, once its sequence is quiet
                 self.log.write(unit, "end", seconds=seconds, attempt=attempt)
@@ -287,8 +314,6 @@ class Run:
         if retry:
             progress.message(f"blendgen: {unit.name} exited with status {status}; attempt {attempt + 1} "
                              f"(log: {log_path})")
-            if unit.kind == "export":  # it exports every frame again; a render, only those not recorded yet
-                progress.restart(unit)
             return "retry"
         if status != 2:  # bad input was reported in one line already
             progress.message(f"blendgen: {unit.name} failed (exit status {status}); log: {log_path}")

@@ -2,7 +2,8 @@
 spec (JSON) on stdin, runs it, and reports on stdout, one JSON event per line:
 
     {"event": "start", "host": ..., "pid": ...}
-    {"event": "frame", "frame": 3, "seconds": 1.9}        (after each frame rendered or exported)
+    {"event": "frame", "frame": 3, "seconds": 1.9}        (after each frame rendered or exported; an export's
+                                                          with its "files" and "state", ExportedFrame)
     {"event": "warning", "message": "blendgen: warning: ..."}
     {"event": "done", "device": "CPU"}                   (exit status 0)
     {"event": "error", "message": "..."}                 (bad input: exit status 2, not worth a retry;
@@ -66,14 +67,16 @@ def events(process: subprocess.Popen):
 def _run(spec: dict, emit) -> str:
     """Run the unit; returns the device it ran on."""
 
-    def on_frame(frame, seconds):
-        emit("frame", frame=frame, seconds=round(seconds, 3))
+    def on_frame(frame, seconds, exported=None):
+        emit("frame", frame=frame, seconds=round(seconds, 3),
+             **({} if exported is None else {"files": [str(p) for p in exported.files], "state": exported.state}))
 
     if spec["kind"] == "export":
         from blendgen.export.sequence import export_sequence
 
         root = spec["root"]
-        export_sequence(os.path.join(root, "renders", spec["sequence"]), root, on_frame=on_frame)
+        export_sequence(os.path.join(root, "renders", spec["sequence"]), root, on_frame=on_frame,
+                        done={int(frame): state for frame, state in spec["done"].items()})
         return "CPU"
     import bpy
 
