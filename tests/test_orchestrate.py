@@ -6,6 +6,7 @@ import json
 import os
 import random
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -15,7 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from blendgen.orchestrate.units import Unit, render_units, stretches
+from blendgen.orchestrate.units import Unit, export_ahead, render_units, stretches
 from conftest import blendgen, compared_files, tiny_recipe, write_recipe
 
 pytestmark = pytest.mark.render
@@ -239,41 +240,45 @@ def test_run_options_are_checked_in_one_line(tmp_path):
 LONG = tiny_recipe(name="long", frames=24, resolution=[32, 24], render={"samples": 1})
 LONG["drones"] = [d for d in LONG["drones"] if "speed" not in d["flight"]]  # bravo's path is 0.96 s long
 REPORTED = re.compile(r"^render long \d+-\d+: frame (\d+) in ", re.MULTILINE)
-EXPORTED = re.compile(r"^export long: frame (\d+) in ", re.MULTILINE)
+EXPORTED = re.compile(r"^export long(?: \d+-\d+)?: frame (\d+) in ", re.MULTILINE)
 
 
 @pytest.fixture(scope="module")
 def long_sequence(tmp_path_factory):
-    """A 24-frame sequence rendered and exported by one worker: its recipe and the dataset's bytes."""
+    """A 24-frame sequence rendered and exported by one worker: its recipe, the dataset's bytes and root."""
     folder = tmp_path_factory.mktemp("long")
     recipe = write_recipe(folder, LONG)
     blendgen("render", recipe, "-o", folder / "one", "--workers", 1)
-    return recipe, compared_files(folder / "one")
+    return recipe, compared_files(folder / "one"), folder / "one"
 
 
 def run_killed(argv, out, after):
     """Run a blendgen command and SIGKILL it once it has reported ``after`` rendered frames (0: once the
-    sequence's own files are written, before its first frame; None: let it finish); its reported frames."""
+    sequence's own files are written, before its first frame; None: let it finish); its reported rendered
+    and exported frames."""
     process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    frames = []
+    frames, exported = [], []
     if after == 0:
         wait_for(lambda: (out / "renders" / "long" / "scene.blend").is_file())
         process.kill()
     for line in process.stderr if after != 0 else ():
         frames += [int(f) for f in REPORTED.findall(line)]
+        exported += [int(f) for f in EXPORTED.findall(line)]
         if after is not None and len(frames) >= after:
             process.kill()  # SIGKILL: no handler runs
             break
-    frames += [int(f) for f in REPORTED.findall(process.stderr.read())]  # printed before it died
+    rest = process.stderr.read()  # printed before it died
+    frames += [int(f) for f in REPORTED.findall(rest)]
+    exported += [int(f) for f in EXPORTED.findall(rest)]
     assert process.wait() == (0 if after is None else -signal.SIGKILL)
     wait_for(lambda: not workers_running(), timeout=30)  # they die with it (Ray's: when Ray sees the driver go)
-    return frames
+    return frames, exported
 
 
 @pytest.mark.parametrize("workers", [1, 2, "ray"])
 def test_sigkill_at_random_frames_then_resume_renders_only_the_missing_frames_and_the_same_bytes(
         long_sequence, tmp_path, workers):
-    recipe, reference = long_sequence
+    recipe, reference, _ = long_sequence
     out = tmp_path / "out"
     argv = [sys.executable, "-m", "blendgen", "render", str(recipe), "-o", str(out)]
     cluster = None
@@ -289,12 +294,14 @@ def test_sigkill_at_random_frames_then_resume_renders_only_the_missing_frames_an
     in_flight = 2 if workers == "ray" else workers  # frames being rendered at once
     rng = random.Random(f"kill {workers}")
     kills = [0, rng.randint(2, 7), rng.randint(10, 16)] if workers == 1 else [rng.randint(2, 9), rng.randint(12, 17)]
-    reported = []
+    reported, shown = [], []
     try:
         for after in kills + [None]:
-            frames = run_killed(argv, out, after)
+            frames, exported = run_killed(argv, out, after)
             assert not set(frames) & set(reported), "a frame rendered already was rendered again"
+            assert not set(exported) & set(shown), "a frame exported already was exported again"
             reported += frames
+            shown += exported
     finally:
         if cluster is not None:
             cluster.shutdown()
@@ -305,14 +312,26 @@ def test_sigkill_at_random_frames_then_resume_renders_only_the_missing_frames_an
     assert len(frames) <= left
     if workers != "ray":
         assert left - in_flight * len(kills) <= len(frames)
+    # every frame exported once, but those recorded by a killed run that had no time to show them
+    assert len(set(shown)) == len(shown) >= 24 - len(kills)
     assert compared_files(out) == reference  # no stray file either (e.g. a scene.blend1)
     starts = [e["unit"] for e in events(out) if e["event"] == "start" and e["unit"].startswith("render")]
     assert len(starts) >= len(kills) + 1 and all(name.startswith("render long ") for name in starts)
 
 
+def test_frames_are_exported_ahead_of_the_renders_with_the_bytes_of_one_export(long_sequence, tmp_path):
+    _, reference, root = long_sequence
+    shutil.copytree(root / "renders", tmp_path / "renders")
+    blendgen("export", tmp_path)  # one export of the whole sequence, after its renders
+    assert compared_files(tmp_path) == reference
+    order = [(e["unit"], e["event"]) for e in events(root)]
+    ahead = [unit for unit, event in order if re.fullmatch(r"export long \d+-\d+", unit) and event == "end"]
+    assert ahead and order.index((ahead[0], "start")) < order.index(("render long 1-24", "end"))
+
+
 def test_sigkill_during_the_export_then_resume_exports_only_the_frames_left_and_the_same_bytes(long_sequence,
                                                                                                tmp_path):
-    recipe, reference = long_sequence
+    recipe, reference, _ = long_sequence
     out = tmp_path / "out"
     argv = [sys.executable, "-m", "blendgen", "render", str(recipe), "-o", str(out), "--workers", "1"]
     process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -320,7 +339,7 @@ def test_sigkill_during_the_export_then_resume_exports_only_the_frames_left_and_
     for line in process.stderr:
         exported += [int(f) for f in EXPORTED.findall(line)]
         if len(exported) >= 10:
-            process.kill()  # SIGKILL, with frames 1-10 exported and recorded (they are shown once recorded)
+            process.kill()  # SIGKILL, with 10 frames exported and recorded (they are shown once recorded)
             break
     assert process.wait() == -signal.SIGKILL
     wait_for(lambda: not workers_running(), timeout=30)
@@ -339,11 +358,13 @@ def test_sigkill_during_the_export_then_resume_exports_only_the_frames_left_and_
 
 
 def test_one_sequence_on_three_workers_is_cut_in_three_and_gives_the_bytes_of_one(long_sequence, tmp_path):
-    recipe, reference = long_sequence
+    recipe, reference, _ = long_sequence
     blendgen("render", recipe, "-o", tmp_path / "three", "--workers", 3)
     assert compared_files(tmp_path / "three") == reference
     starts = {e["unit"] for e in events(tmp_path / "three") if e["event"] == "start"}
-    assert starts == {"render long 1-8", "render long 9-16", "render long 17-24", "export long"}
+    renders = {unit for unit in starts if unit.startswith("render")}
+    assert renders == {"render long 1-8", "render long 9-16", "render long 17-24"} and "export long" in starts
+    assert all(re.fullmatch(r"export long \d+-\d+", unit) for unit in starts - renders - {"export long"})  # ahead
 
 
 def test_render_units_cover_the_missing_frames_in_stretches_cut_for_the_workers():
@@ -356,6 +377,17 @@ def test_render_units_cover_the_missing_frames_in_stretches_cut_for_the_workers(
         [Unit("render", "a", 3, 4), Unit("render", "a", 5, 6), Unit("render", "a", 20, 20)]
     assert render_units({"a": [1, 2, 3, 4, 5]}, 2, 8) == \
         [Unit("render", "a", 1, 2), Unit("render", "a", 3, 4), Unit("render", "a", 5, 5)]  # --chunk wins
+
+
+def test_exports_ahead_take_frames_whose_neighbours_are_rendered_in_stretches_worth_a_process():
+    rendered = set(range(1, 11))
+    assert export_ahead(24, rendered, set(), 1) == (1, 9)  # frame 10 waits for 11
+    assert export_ahead(24, set(range(1, 9)), set(), 1) is None  # 7 frames: fewer than AHEAD
+    assert export_ahead(24, set(range(1, 25)), set(), 1) == (1, 23)  # the last is the sequence's export's
+    assert export_ahead(24, set(range(1, 21)), set(range(1, 10)), 10) == (10, 19)
+    assert export_ahead(24, set(range(5, 21)), set(), 5) is None  # frame 4 is not rendered
+    assert export_ahead(200, set(range(1, 21)), set(), 1) is None  # 19 frames: less than a tenth
+    assert export_ahead(200, set(range(1, 31)), set(), 1) == (1, 29)
 
 
 HOOK = """# makes the flight dynamics overflow inside blendgen's own code, as fps: 1e-300 once did

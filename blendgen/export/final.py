@@ -91,8 +91,9 @@ class FinalPass:
     once every frame's jobs are done."""
 
     def __init__(self, seq: RenderedSequence, training: Callable[[str, int, str], Path], video: Path,
-                 meters: dict[int, float] | None = None):
-        """``meters``: frames' auto-exposure meters known already (``state``), which are not metered again."""
+                 meters: dict[int, float] | None = None, last: int | None = None):
+        """``meters``: frames' auto-exposure meters known already (``state``), which are not metered again;
+        ``last``: the last frame to make (default: the sequence's; auto exposure meters the frames up to it)."""
         self.seq, self.training, self.video = seq, training, video
         self.final = seq.final
         self.seed = seq.metadata["recipe"]["seed"]
@@ -102,7 +103,7 @@ class FinalPass:
         if self.sensor is not None:
             width, height = seq.size
             self.falloff = {v: model.falloff(self.sensor["vignetting"], seq.K(v), width, height) for v in self.views}
-            self.exposures = self._exposures(meters or {})
+            self.exposures = self._exposures(meters or {}, last or seq.frame_count)
 
     def _sensor(self) -> dict:
         """The metadata's sensor block, checked as a recipe's is."""
@@ -119,10 +120,10 @@ class FinalPass:
     def _linear(self, view: str, frame: int) -> np.ndarray:
         return read_linear(self._source(view, frame), self.seq.metadata["recipe"]["render"]["exposure"])
 
-    def _exposures(self, known: dict[int, float]) -> list[float]:
-        """Each frame's EV: the controller's (auto exposure meters the left view after the lens stage; the
-        ``known`` meters are taken as they are) plus the frame's exposure jitter."""
-        exposure, frames = self.sensor["exposure"], range(1, self.seq.frame_count + 1)
+    def _exposures(self, known: dict[int, float], last: int) -> list[float]:
+        """Each frame's EV up to ``last``: the controller's (auto exposure meters the left view after the lens
+        stage; the ``known`` meters are taken as they are) plus the frame's exposure jitter."""
+        exposure, frames = self.sensor["exposure"], range(1, last + 1)
         meters = [0.0] * len(frames)
         if exposure["mode"] == "auto":
             K = self.seq.K("left")

@@ -279,7 +279,7 @@ def _collected(job: Callable[[], None], files: list[Path]) -> None:
 def export_sequence(source: str | Path | RenderedSequence, root: str | Path, outputs: dict | None = None,
                     log: Callable[[str], None] = print,
                     on_frame: Callable[[int, float, ExportedFrame], None] | None = None,
-                    done: dict[int, dict] | None = None) -> None:
+                    done: dict[int, dict] | None = None, frames: tuple[int, int] | None = None) -> None:
     """Export ``source`` (a ``renders/<seq>/`` folder, or the RenderedSequence loaded from one) into the
     dataset at ``root``; ``on_frame(frame, seconds, exported)`` follows progress, once each frame's files
     are written.
@@ -291,23 +291,30 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
     blendgen.export.dataset.write_annotations). ``done`` ({frame: its ExportedFrame.state}) resumes an
     export of the same renders and outputs: those frames' files are in place and are not written again
     (their neighbours are read where a frame left to write needs them); without it, what an earlier export
-    of the sequence wrote is removed first.
+    of the sequence wrote is removed first. ``frames`` (first, last) exports those frames alone, ahead of
+    the renders of the others, which need not be there (only these frames and their neighbours are read),
+    and not the sequence's own files.
     """
-    seq = source if isinstance(source, RenderedSequence) else RenderedSequence.load(source)
+    seq = source if isinstance(source, RenderedSequence) else \
+        RenderedSequence.load(source, None if frames is None else range(frames[0] - 1, frames[1] + 2))
     flags = resolve_outputs(seq.metadata, outputs)
     out = _Layout(Path(root), seq.name)
     done = done or {}
-    if done:
+    count = seq.frame_count
+    first, last = frames or (1, count)
+    if done or frames:
         out.remove_temporaries()
     else:
         remove_sequence_export(root, seq.name)
-    final = FinalPass(seq, out.training, out.video, {f: s["meter"] for f, s in done.items() if "meter" in s})
+    final = FinalPass(seq, out.training, out.video, {f: s["meter"] for f, s in done.items() if "meter" in s}, last)
     meshes = load_meshes(seq.directory / "meshes.npz")
     width, height = seq.size
-    count = seq.frame_count
     states = dict(done)
-    # the frames to read: those left to write and their neighbours (occlusions test against t-1 and t+1)
-    read = {g for f in range(1, count + 1) if f not in done for g in (f - 1, f, f + 1) if 1 <= g <= count}
+    write = {f for f in range(first, last + 1) if f not in done}
+    # the frames to read: those to write and their neighbours (occlusions test against t-1 and t+1)
+    read = {g for f in write for g in (f - 1, f, f + 1) if 1 <= g <= count}
+    # a final pass through a video codec is made whole, by the whole export: finish() codes it as one video
+    whole_final = final.videos() and frames is None
     # Files are encoded and written on worker threads (PNG encoding and NumPy release the GIL)
     # while the main thread reads the next EXRs; a frame's writes are awaited after the next
     # frame's are submitted, so at most three frames of arrays are held (the previous, the current
@@ -318,7 +325,7 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
         nonlocal last
         for future in futures:
             future.result()  # re-raises a failed write
-        if frame in done:
+        if frame not in write:
             return
         if scale is not None:
             state["flow_scale"] = scale.counts.tolist()
@@ -330,15 +337,15 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
 
     with ThreadPoolExecutor(max_workers=len(os.sched_getaffinity(0))) as pool:
         pending = None
-        previous, current = None, _read_frame(seq, 0, flags) if 1 in read else None
-        for index in range(count):
-            frame = index + 1
+        span = range(max(first - 1, 1), min(last + 1, count) + 1)
+        previous, current = None, _read_frame(seq, span[0] - 1, flags) if span[0] in read else None
+        for frame in span:
+            index = frame - 1
             following = _read_frame(seq, index + 1, flags) if frame + 1 in read else None
-            # a final pass through a video codec is made whole every time: finish() codes it as one video
-            futures = [pool.submit(job) for job in final.jobs(frame)] if final.videos() else []
+            futures = [pool.submit(job) for job in final.jobs(frame)] if whole_final else []
             files: list[Path] = []
             state, scale = {}, None
-            if frame not in done:
+            if frame in write:
                 jobs = _frame_jobs(out, seq, flags, index, current, previous, following)
                 jobs += [] if final.videos() else final.jobs(frame)
                 futures += [pool.submit(_collected, job, files) for job in jobs]
@@ -354,6 +361,8 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
                 current.fine = None  # the jobs hold what they need of it
             pending, previous, current = (frame, futures, files, state, scale), current, following
         written(*pending)
+    if frames is not None:
+        return
     final.finish()
     if flags["flow"]:  # one colour scale for the whole sequence: once all its flow is written
         scale = FlowScale()

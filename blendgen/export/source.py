@@ -60,9 +60,10 @@ class RenderedSequence:
     _rays: dict = field(default_factory=dict, repr=False, compare=False)  # (view, scale) -> Lens.rays
 
     @classmethod
-    def load(cls, directory: str | Path) -> "RenderedSequence":
+    def load(cls, directory: str | Path, frames: range | None = None) -> "RenderedSequence":
         """The render folder, after checking everything an export reads: its metadata (metadata_check),
-        and that its render files are there, all of them and only them, of the metadata's size."""
+        and that its render files are there (those of ``frames`` when given: the rest is still rendering),
+        all of them and only them, of the metadata's size."""
         directory = Path(directory)
         path = directory / "metadata.json"
         try:
@@ -80,16 +81,18 @@ class RenderedSequence:
             raise ExportError(f"{path}: sequence: expected {directory.name!r} (the folder's name, matching "
                               f"{NAME}), got {metadata['sequence']!r}")
         sequence = cls(directory, metadata)
-        sequence._check_files()
+        sequence._check_files(range(1, sequence.frame_count + 1) if frames is None else frames)
         return sequence
 
-    def _check_files(self) -> None:
-        """Every render file of every frame there and of the right size, no other frame's beside them
+    def _check_files(self, frames: range) -> None:
+        """Every render file of ``frames`` there and of the right size, no other frame's beside them
         (checked before anything is written)."""
-        expected = set()
+        expected, checked = set(), set()
         for frame in range(1, self.frame_count + 1):
-            expected |= set(frame_files(self.metadata["recipe"], frame))
-        for name in sorted(expected):
+            names = frame_files(self.metadata["recipe"], frame)
+            expected |= set(names)
+            checked |= set(names) if frame in frames else set()
+        for name in sorted(checked):
             path = self.directory / name
             if not path.is_file():
                 raise ExportError(f"{path}: missing (expected a render of frame {int(name[-8:-4])}, view "

@@ -109,6 +109,15 @@ class Progress:
         else:
             self.message(f"{unit.name}: frame {frame} in {seconds:.2f} s; {self.summary()}")
 
+    def move(self, source, target, frames: int) -> None:
+        """``frames`` of ``source``'s work become ``target``'s (a unit new to the view, or one it has): an export
+        ahead of the renders takes frames on from its sequence's export, and gives back those it did not do."""
+        for unit, change in ((source, -frames), (target, frames)):
+            before = self.counted.setdefault(unit, 0) == self.work.get(unit)
+            self.work[unit] = self.work.get(unit, 0) + change
+            self.finished += (self.counted[unit] == self.work[unit]) - before
+        self._show()
+
     def fail(self, unit) -> None:
         """The unit failed for good: its frames leave the count."""
         self._count(unit, 0)

@@ -22,7 +22,7 @@ from blendgen.export.sequence import remove_sequence_export, sequence_files
 from blendgen.orchestrate.manifest import ANNOTATIONS, Manifest, file_sizes, recipe_hash
 from blendgen.orchestrate.pools import LocalPool, RayPool, gpu_count
 from blendgen.orchestrate.progress import Progress, RunLog
-from blendgen.orchestrate.units import Unit, frame_outputs, render_units
+from blendgen.orchestrate.units import Unit, export_ahead, frame_outputs, render_units
 from blendgen.orchestrate.worker import UNWRITABLE
 
 INTERRUPTED = {signal.SIGINT: 130, signal.SIGTERM: 143}  # the shell's exit status for each
@@ -60,6 +60,7 @@ class Run:
         self.failed: list[str] = []
         self.trusted: set[str] = set()  # sequences whose files on disk were made as this run makes them
         self.named_logs: set[str] = set()  # the unit logs that failure messages name
+        self.rendered: dict[str, set[int]] = {}  # {sequence: its frames rendered}, kept by record_frame
 
     def made(self, sequence: str) -> dict:
         return {"recipe": recipe_hash(self.recipes[sequence]), **self.versions}
@@ -98,6 +99,7 @@ class Run:
             return False
         self.manifest.record({"kind": "frame", "sequence": sequence, "frame": frame, **self.made(sequence),
                               "files": sizes})
+        self.rendered.setdefault(sequence, set()).add(frame)
         return True
 
     def frame_done(self, sequence: str, frame: int) -> bool:
@@ -134,6 +136,25 @@ class Run:
             return
         self.manifest.record({"kind": "export", "sequence": sequence, "frame": event["frame"], **self.made(sequence),
                               "files": sizes, "state": event["state"]})
+        self.exported_frames[sequence].add(event["frame"])
+
+    def export_ahead(self, sequence: str) -> None:
+        """Queue an export of the frames of a sequence still rendering that can be exported now (units.export_ahead),
+        unless an export of the sequence is queued or running."""
+        whole = Unit("export", sequence)
+        if whole not in self.blocked or any(u.kind == "export" and u.sequence == sequence
+                                            for u in [*self.pending, *self.running]):
+            return
+        frames, exported = self.recipes[sequence]["frames"], self.exported_frames[sequence]
+        first = self.ahead_from[sequence]
+        while first in exported:
+            first += 1
+        self.ahead_from[sequence] = first
+        stretch = export_ahead(frames, self.rendered.get(sequence, set()), exported, first)
+        if stretch is not None:
+            unit = Unit("export", sequence, *stretch)
+            self.pending.insert(0, unit)
+            self.progress.move(whole, unit, unit.frames)
 
     def record_export(self, sequence: str) -> None:
         """Record a finished export with the sequence's own files: those that its frames' lines do not list."""
@@ -147,7 +168,8 @@ class Run:
         log = None if self.options.verbose else str(self.root / "logs" / f"{unit.stem}.log")
         if unit.kind == "export":  # a retry, too, exports only the frames not recorded yet
             done = {str(frame): state for frame, state in self.exported(unit.sequence).items()}
-            return {"kind": "export", "root": str(self.root), "sequence": unit.sequence, "done": done, "log": log}
+            return {"kind": "export", "root": str(self.root), "sequence": unit.sequence, "done": done,
+                    "frames": [unit.first, unit.last] if unit.last else None, "log": log}
         frames = [f for f in range(unit.first, unit.last + 1) if not self.frame_done(unit.sequence, f)]  # a retry:
         return {"kind": "render", "root": str(self.root), "recipe": self.recipes[unit.sequence],  # those left
                 "frames": frames, "threads": threads, "blender": self.versions["blender"], "log": log}
@@ -182,7 +204,11 @@ class Run:
     def execute(self) -> int:
         self.check_origins()
         missing = self.missing()
+        self.rendered = {name: set(range(1, recipe["frames"] + 1)) - set(missing[name])
+                         for name, recipe in self.recipes.items()}
         exports = self.exports(missing)
+        self.exported_frames = {name: set(self.exported(name)) for name in self.recipes}
+        self.ahead_from = dict.fromkeys(self.recipes, 1)  # no frame before it is left to export ahead
         self.attempts, self.started, self.devices, self.running = {}, {}, {}, set()
         self.progress = Progress({}, self.progress_stream)
         previous = {s: signal.signal(s, self._interrupt) for s in INTERRUPTED}
@@ -197,7 +223,7 @@ class Run:
             self.pending = [u for u in units if u.kind == "render" or not self.waiting[u.sequence]]
             self.blocked = [u for u in units if u not in self.pending]  # exports whose renders are still to come
             frames = {u: u.frames if u.kind == "render" else self.recipes[u.sequence]["frames"] -
-                      len(self.exported(u.sequence)) for u in units}
+                      len(self.exported_frames[u.sequence]) for u in units}
             self.progress = Progress(frames, self.progress_stream)
             if not units:
                 self.progress.message(f"blendgen: {self.root}: every unit is done already")
@@ -226,6 +252,8 @@ class Run:
 
     def start_ready(self, pool) -> None:
         for unit in list(self.pending):
+            if unit.kind == "export" and any(u.kind == "export" and u.sequence == unit.sequence for u in self.running):
+                continue  # one export of a sequence at a time
             if pool.can_start(unit):
                 self.pending.remove(unit)
                 self.attempts[unit] = self.attempts.get(unit, 0) + 1
@@ -245,6 +273,8 @@ class Run:
             else:
                 self.record_exported(unit.sequence, event)
             progress.frame(unit, event["frame"], event["seconds"])
+            if unit.kind == "render":
+                self.export_ahead(unit.sequence)
         elif kind == "done":
             self.devices[unit] = event["device"]
             self.log.write(unit, "done", device=event["device"])
@@ -259,6 +289,8 @@ class Run:
             outcome = self.finish(unit, event, round(time.monotonic() - self.started[unit], 3))
             if outcome == "retry":
                 self.pending.insert(0, unit)
+            elif outcome == "done" and unit.last and unit.kind == "export":
+                self.export_ahead(unit.sequence)  # the renders went on meanwhile
             elif outcome == "done" and unit.kind == "render":
                 self.waiting[unit.sequence].discard(unit)
                 if not self.waiting[unit.sequence]:
@@ -293,10 +325,10 @@ class Run:
         if status == 0:
             unseen = self.unseen(unit)
             if not unseen:
-                if unit.kind == "export":
-                    self.record_export(unit.sequence)
-                else:
+                if unit.kind == "render":
                     self.remove_temporaries(unit.sequence)  # an earlier attempt's, once its sequence is quiet
+                elif not unit.last:  # the sequence's export (one ahead of the renders records only its frames)
+                    self.record_export(unit.sequence)
                 self.log.write(unit, "end", seconds=seconds, attempt=attempt)
                 progress.message(f"{unit.name}: done in {seconds:.1f} s on the {self.devices.get(unit)}")
                 return "done"
@@ -315,6 +347,12 @@ class Run:
             progress.message(f"blendgen: {unit.name} exited with status {status}; attempt {attempt + 1} "
                              f"(log: {log_path})")
             return "retry"
+        if unit.kind == "export" and unit.last:  # ahead of the renders: the sequence's export does its frames
+            progress.message(f"blendgen: {unit.name} failed (exit status {status}; log: {log_path}): the "
+                             "sequence's export does its frames")
+            progress.move(unit, Unit("export", unit.sequence), progress.work[unit] - progress.counted[unit])
+            self.ahead_from[unit.sequence] = self.recipes[unit.sequence]["frames"] + 1  # none again
+            return "failed"
         if status != 2:  # bad input was reported in one line already
             progress.message(f"blendgen: {unit.name} failed (exit status {status}); log: {log_path}")
             self.named_logs.add(str(log_path))

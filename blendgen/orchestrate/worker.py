@@ -76,7 +76,8 @@ def _run(spec: dict, emit) -> str:
 
         root = spec["root"]
         export_sequence(os.path.join(root, "renders", spec["sequence"]), root, on_frame=on_frame,
-                        done={int(frame): state for frame, state in spec["done"].items()})
+                        done={int(frame): state for frame, state in spec["done"].items()},
+                        frames=tuple(spec["frames"]) if spec["frames"] else None)
         return "CPU"
     import bpy
 
