@@ -16,6 +16,7 @@ from blendgen.conventions import intrinsics, srgb_to_linear
 from blendgen.export import export_dataset
 from blendgen.export import sensor as model
 from blendgen.export.final import jpeg
+from blendgen.export.source import ExportError
 from blendgen.recipe import RecipeError, resolve_recipe
 from blendgen.recipe.schema import SENSOR
 from blendgen.recipe.validate import Context, check
@@ -292,7 +293,7 @@ def test_grey_card_video_is_decoded_into_the_final_frames(grey_card, tmp_path):
 
 
 @pytest.mark.render
-def test_a_resumed_export_writes_only_the_frames_left_and_the_bytes_of_one_export(grey_card, tmp_path):
+def test_exports_ahead_and_resumed_write_only_their_frames_and_the_bytes_of_one_export(grey_card, tmp_path):
     from blendgen.export.sequence import export_sequence
     from conftest import compared_files
 
@@ -300,19 +301,27 @@ def test_a_resumed_export_writes_only_the_frames_left_and_the_bytes_of_one_expor
     _export(grey_card, tmp_path / "whole", sensor, preview=True)
     _export(grey_card, tmp_path / "killed", sensor, preview=True)
     root, states = tmp_path / "killed", {}
+    renders = root / "renders" / "card"
+    (renders / "left" / "frame_0003.exr").unlink()  # frame 1 is exported ahead of frame 3's render
+    with pytest.raises(ExportError, match="frame_0003.exr: missing"):
+        export_sequence(renders, root, log=lambda _: None)
 
-    def killed_after_frame_1(frame, seconds, exported):
+    def record(frame, seconds, exported):
         states[frame] = json.loads(json.dumps(exported.state))  # as the manifest keeps it
-        raise KeyboardInterrupt  # frame 2's writes are on their way
+        if frame == 2:
+            raise KeyboardInterrupt  # killed, frame 3's writes on their way
 
-    with pytest.raises(KeyboardInterrupt):
-        export_sequence(root / "renders" / "card", root, log=lambda _: None, on_frame=killed_after_frame_1)
+    export_sequence(renders, root, log=lambda _: None, on_frame=record, frames=(1, 1))
     assert set(states) == {1} and "meter" in states[1]
+    shutil.copy(grey_card / "renders" / "card" / "left" / "frame_0003.exr", renders / "left")  # rendered now
     depth = (root / "training" / "depth" / "card" / "frame_0001.dpt").stat().st_ino
+    with pytest.raises(KeyboardInterrupt):
+        export_sequence(renders, root, log=lambda _: None, done=dict(states), on_frame=record)
+    assert set(states) == {1, 2}
     again = []
-    export_sequence(root / "renders" / "card", root, log=lambda _: None, done=states,
+    export_sequence(renders, root, log=lambda _: None, done=states,
                     on_frame=lambda frame, seconds, exported: again.append(frame))
-    assert again == [2, 3] and (root / "training" / "depth" / "card" / "frame_0001.dpt").stat().st_ino == depth
+    assert again == [3] and (root / "training" / "depth" / "card" / "frame_0001.dpt").stat().st_ino == depth
     assert compared_files(root) == compared_files(tmp_path / "whole")  # auto exposure, videos and all
 
 

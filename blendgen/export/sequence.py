@@ -319,10 +319,10 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
     # while the main thread reads the next EXRs; a frame's writes are awaited after the next
     # frame's are submitted, so at most three frames of arrays are held (the previous, the current
     # and the next one, whose depths the occlusion tests read), super-resolved samples of two.
-    last = time.monotonic()
+    clock = time.monotonic()
 
     def written(frame, futures, files, state, scale):
-        nonlocal last
+        nonlocal clock
         for future in futures:
             future.result()  # re-raises a failed write
         if frame not in write:
@@ -332,8 +332,8 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
         states[frame] = state
         now = time.monotonic()
         if on_frame is not None:
-            on_frame(frame, now - last, ExportedFrame(sorted(files), state))
-        last = now
+            on_frame(frame, now - clock, ExportedFrame(sorted(files), state))
+        clock = now
 
     with ThreadPoolExecutor(max_workers=len(os.sched_getaffinity(0))) as pool:
         pending = None
