@@ -31,7 +31,8 @@ def clock(seconds: float) -> str:
 
 class Progress:
     """``work``: the frames of each unit to run (a Unit: kind, name). A unit is done when all its frames
-    are; ``restart`` (a retried export) and ``fail`` take back what a unit had counted."""
+    are; ``fail`` takes back what a unit had counted (a retried unit keeps its frames: they are recorded
+    and not made again)."""
 
     def __init__(self, work: dict, stream=None):
         self.stream = stream or sys.stderr
@@ -108,9 +109,13 @@ class Progress:
         else:
             self.message(f"{unit.name}: frame {frame} in {seconds:.2f} s; {self.summary()}")
 
-    def restart(self, unit) -> None:
-        """The unit runs again from its start."""
-        self._count(unit, 0)
+    def move(self, source, target, frames: int) -> None:
+        """``frames`` of ``source``'s work become ``target``'s (a unit new to the view, or one it has): an export
+        ahead of the renders takes frames on from its sequence's export, and gives back those it did not do."""
+        for unit, change in ((source, -frames), (target, frames)):
+            before = self.counted.setdefault(unit, 0) == self.work.get(unit)
+            self.work[unit] = self.work.get(unit, 0) + change
+            self.finished += (self.counted[unit] == self.work[unit]) - before
         self._show()
 
     def fail(self, unit) -> None:
