@@ -52,7 +52,7 @@ def parse_args():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     parser.add_argument("--recipe", type=Path, default=REPO / "recipes" / "sim2real.yaml", help="batch recipe")
-    parser.add_argument("--count", type=int, default=32, help="sequences drawn from it (default 32)")
+    parser.add_argument("--count", type=int, default=24, help="sequences drawn from it (default 24)")
     parser.add_argument("--seed", type=int, default=0, help="the batch seed and every training seed")
     parser.add_argument("--out", type=Path, default=REPO / "out" / "sim2real", help="work and result folder")
     parser.add_argument("--dataset", type=Path, help="an already rendered dataset to use instead of rendering")

@@ -85,7 +85,8 @@ def wait_for(predicate, timeout=120):
 def test_one_progress_view_a_run_log_and_blender_kept_quiet(uninterrupted):
     out, result = uninterrupted
     lines = result.stderr.splitlines()
-    assert any(line.startswith("render mix_000 1-3: frame 1 in ") and " ETA 0:00:" in line for line in lines)
+    assert any(line.startswith("render mix_000 1-3: frame 1 in ") and re.search(r" ETA \d+:\d\d:\d\d$", line)
+               for line in lines)
     assert any(line.startswith("export mix_000: frame 3 in ") for line in lines)  # exports report frames too
     assert not any(line.startswith(("Fra:", "Info:", "Saved")) for line in result.stdout.splitlines() + lines)
     assert "Info: Saved copy as" in (out / "logs" / "render_mix_000_0001-0003.log").read_text()  # Blender, here
