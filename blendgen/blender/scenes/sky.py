@@ -133,15 +133,17 @@ def _clouds(g, sky, view, up, spec, kind, rng):
     point = g.vector("ADD", g.scale(point, 1.0 / kind["size"]), offset)
     sun = _direction(max(spec["sun_elevation"], 5.0), spec["sun_azimuth"])
     towards_sun = (sun.x * 0.15, sun.y * 0.15, 0.0)  # a fifth of a cloud towards the sun
-    threshold = 0.72 - 0.44 * spec["clouds"]["cover"]  # noise values lie around 0.5 +- 0.2
+    threshold = 0.72 - 0.49 * spec["clouds"]["cover"]  # calibrated: about `cover` of the sky is cloud
 
-    def density(at):
-        noise = g.node("ShaderNodeTexNoise", {"Vector": at, "Scale": 1.0, "Detail": 6.0, "Roughness": 0.55})
+    def density(at, detail):
+        noise = g.node("ShaderNodeTexNoise", {"Vector": at, "Scale": 1.0, "Detail": detail, "Roughness": 0.55},
+                       noise_dimensions="2D")  # the layer is a plane: 2D noise, half the cost of 3D
         return g.smoothstep(threshold - kind["soft"], threshold + kind["soft"], noise.outputs["Fac"])
 
-    here = g.math("MULTIPLY", density(point), kind["opacity"])
+    here = g.math("MULTIPLY", density(point, 6.0), kind["opacity"])
     here = g.math("MULTIPLY", here, g.smoothstep(0.0, 0.06, up))  # thinning out into the horizon
-    shadowed = density(g.vector("ADD", point, towards_sun))
+    # the shade needs the cloud's shape, not its frayed edge: half the octaves, half the cost
+    shadowed = density(g.vector("ADD", point, towards_sun), 3.0)
     light = (1.0 - spec["clouds"]["cover"] * kind["dim"] * 0.5) * kind["lit"]
     paper = spec["sun_strength"] / math.pi * daylight(spec) * light  # white paper in the sun
     bright = tuple(c * paper for c in sun_colour(spec["sun_elevation"]))
