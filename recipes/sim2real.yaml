@@ -43,7 +43,7 @@ drones:
     accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04], [0.3, 0.3, 0.3]]}
     material: {choice: [plastic, matte, carbon]}
     flight:
-      encounter:
+      encounter: &drone_flight
         choice:             # a box of half-width `extent` around a point `distance` m along the view
           - {kind: random, distance: {range: [12, 25]}, lateral: {range: [-1, 1]}, height: {range: [-0.6, 0.6]}, extent: 0.6, speed: 2}
           - {kind: random, distance: {range: [25, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
@@ -54,50 +54,34 @@ drones:
     accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04]]}
     material: {choice: [plastic, matte, carbon]}
     flight:
-      encounter:
-        choice:             # a box of half-width `extent` around a point `distance` m along the view
-          - {kind: random, distance: {range: [12, 25]}, lateral: {range: [-1, 1]}, height: {range: [-0.6, 0.6]}, extent: 0.6, speed: 2}
-          - {kind: random, distance: {range: [25, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
-          - {kind: random, distance: {range: [50, 110]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
+      encounter: *drone_flight
   - name: d3
     model: {choice: [f450, camera_quad, mavic, matrice, hexacopter, random]}
     color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.8, 0.1, 0.1]]}
     accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04]]}
     flight:
-      encounter:
-        choice:             # a box of half-width `extent` around a point `distance` m along the view
-          - {kind: random, distance: {range: [12, 25]}, lateral: {range: [-1, 1]}, height: {range: [-0.6, 0.6]}, extent: 0.6, speed: 2}
-          - {kind: random, distance: {range: [25, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
-          - {kind: random, distance: {range: [50, 110]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
+      encounter: *drone_flight
   - name: d4
     model: {choice: [f450, f450, camera_quad, mavic, hubsan_x4, large_quad, random]}
     color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.3, 0.3, 0.32], [0.8, 0.1, 0.1]]}
     accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04], [0.3, 0.3, 0.3]]}
     material: {choice: [plastic, matte, carbon]}
     flight:
-      encounter:
-        choice:             # a box of half-width `extent` around a point `distance` m along the view
-          - {kind: random, distance: {range: [12, 25]}, lateral: {range: [-1, 1]}, height: {range: [-0.6, 0.6]}, extent: 0.6, speed: 2}
-          - {kind: random, distance: {range: [25, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
-          - {kind: random, distance: {range: [50, 110]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
+      encounter: *drone_flight
   - name: d5
     model: {choice: [f450, camera_quad, matrice, hexa_900, mavic, fixed_wing, random]}
     color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.3, 0.3, 0.32]]}
     accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04]]}
     material: {choice: [plastic, matte, carbon]}
     flight:
-      encounter:
-        choice:             # a box of half-width `extent` around a point `distance` m along the view
-          - {kind: random, distance: {range: [12, 25]}, lateral: {range: [-1, 1]}, height: {range: [-0.6, 0.6]}, extent: 0.6, speed: 2}
-          - {kind: random, distance: {range: [25, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
-          - {kind: random, distance: {range: [50, 110]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
+      encounter: *drone_flight
 birds:
   - name: b1
     model: {choice: [pigeon, gull, swallow, raptor, sparrow]}
     color: {choice: [null, [0.03, 0.03, 0.035], [0.08, 0.08, 0.09], [0.2, 0.17, 0.14]]}  # crows, jackdaws, starlings
     flight:
-      encounter:
-        choice:             # birds as far as real footage's: 4-12 px
+      encounter: &bird_flight
+        choice:             # birds as far as real footage's: about 2-15 px
           - {kind: random, distance: {range: [20, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
           - {kind: random, distance: {range: [50, 120]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
           - {kind: random, distance: {range: [120, 250]}, lateral: {range: [-8, 8]}, height: {range: [-5, 5]}, extent: 6, speed: 8}
@@ -105,20 +89,12 @@ birds:
     model: {choice: [pigeon, gull, swallow, raptor, sparrow]}
     color: {choice: [null, [0.03, 0.03, 0.035], [0.08, 0.08, 0.09], [0.2, 0.17, 0.14]]}  # crows, jackdaws, starlings
     flight:
-      encounter:
-        choice:             # birds as far as real footage's: 4-12 px
-          - {kind: random, distance: {range: [20, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
-          - {kind: random, distance: {range: [50, 120]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
-          - {kind: random, distance: {range: [120, 250]}, lateral: {range: [-8, 8]}, height: {range: [-5, 5]}, extent: 6, speed: 8}
+      encounter: *bird_flight
   - name: b3
     model: {choice: [pigeon, gull, swallow, raptor, sparrow]}
     color: {choice: [null, [0.03, 0.03, 0.035], [0.08, 0.08, 0.09], [0.2, 0.17, 0.14]]}  # crows, jackdaws, starlings
     flight:
-      encounter:
-        choice:             # birds as far as real footage's: 4-12 px
-          - {kind: random, distance: {range: [20, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
-          - {kind: random, distance: {range: [50, 120]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
-          - {kind: random, distance: {range: [120, 250]}, lateral: {range: [-8, 8]}, height: {range: [-5, 5]}, extent: 6, speed: 8}
+      encounter: *bird_flight
 render:
   samples: 8
   view_transform: {choice: [Standard, AgX, Filmic]}

@@ -64,13 +64,13 @@ def object_extent(box, name: str, box_padding: float | dict[str, float]) -> floa
 def parse_box_padding(text: str) -> float | dict[str, float]:
     """``3`` or ``drone=3.3,bird=6.5`` (the ``--real-box-padding`` option) as ``object_extent`` takes it."""
     try:
-        if "=" not in text:
-            value = float(text)
-            padding = value
-        else:
+        if "=" in text:
             padding = {name.strip(): float(v) for name, v in (item.split("=") for item in text.split(","))}
-            value = min(padding.values())
-        if not value > 0:
+            factors = list(padding.values())
+        else:
+            padding = float(text)
+            factors = [padding]
+        if not all(factor > 0 for factor in factors):
             raise ValueError
     except ValueError:
         raise UserError(f"--real-box-padding: expected a factor > 0 or CLASS=FACTOR,... (e.g. drone=3.3,bird=6.5), "
