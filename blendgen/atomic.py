@@ -130,12 +130,17 @@ def remove(path: str | os.PathLike) -> None:
         shutil.rmtree(path)  # unlinks the links inside, never follows them
 
 
+def is_temporary(name: str) -> bool:
+    """Whether a file name is that of a temporary file being written (or left by a killed writer)."""
+    return _TEMPORARY.fullmatch(name) is not None
+
+
 def remove_temporaries_of(path: str | os.PathLike) -> None:
     """Delete the temporary files that writers of ``path`` killed mid-write left beside it."""
     path = Path(path)
     check_inside(path.parent)
     for tmp in path.parent.glob(f".{glob.escape(path.stem)}.tmp-*{glob.escape(path.suffix)}"):
-        if _TEMPORARY.fullmatch(tmp.name):
+        if is_temporary(tmp.name):
             tmp.unlink()
 
 
@@ -144,5 +149,5 @@ def remove_temporaries(folder: str | os.PathLike) -> None:
     check_inside(folder)
     for dirpath, _, names in os.walk(folder):
         for name in names:
-            if _TEMPORARY.fullmatch(name):
+            if is_temporary(name):
                 os.unlink(os.path.join(dirpath, name))

@@ -149,6 +149,15 @@ def test_stale_frames_beside_a_render_are_refused(rendered, tmp_path):
 
 
 @pytest.mark.render
+def test_a_frame_being_rendered_beside_a_render_is_no_stale_frame(rendered, tmp_path):
+    root = copy_dataset(rendered, tmp_path / "writing")
+    writing = root / "renders" / "tiny" / "left" / ".frame_0004.tmp-1a2b3c4d.exr"  # a render of more frames
+    shutil.copy(root / "renders" / "tiny" / "left" / "frame_0003.exr", writing)  # writes it meanwhile
+    blendgen("export", root)
+    assert writing.is_file()  # the export leaves the writer's file alone
+
+
+@pytest.mark.render
 def test_a_truncated_exr_is_refused(rendered, tmp_path):
     root = copy_dataset(rendered, tmp_path / "truncated")
     exr = root / "renders" / "tiny" / "left" / "frame_0003.exr"

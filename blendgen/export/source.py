@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from blendgen.atomic import is_temporary
 from blendgen.conventions import (PART_BODY, PART_NONE, PART_PROPELLER, PART_WING, final_name, frame_name,
                                   superres_name)
 from blendgen.errors import UserError
@@ -110,7 +111,7 @@ class RenderedSequence:
                                   f"{self.size[0] * scale}x{self.size[1] * scale} (a render of another resolution)")
         for view in self.metadata["views"]:
             for path in sorted((self.directory / view).glob("*_[0-9][0-9][0-9][0-9].*")):
-                if f"{view}/{path.name}" not in expected:
+                if f"{view}/{path.name}" not in expected and not is_temporary(path.name):  # one being rendered
                     raise ExportError(f"{path}: not a file of this render ({self.frame_count} frames, "
                                       "as the metadata says): left from an earlier one?")
 
