@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from blendgen.orchestrate import worker
 from blendgen.orchestrate.units import Unit, export_ahead, render_units, stretches
 from conftest import blendgen, compared_files, default_blender_only, tiny_recipe, write_recipe
 
@@ -374,6 +375,14 @@ def test_one_sequence_on_three_workers_is_cut_in_three_and_gives_the_bytes_of_on
     renders = {unit for unit in starts if unit.startswith("render")}
     assert renders == {"render long 1-8", "render long 9-16", "render long 17-24"} and "export long" in starts
     assert all(re.fullmatch(r"export long \d+-\d+", unit) for unit in starts - renders - {"export long"})  # ahead
+
+
+def test_a_spare_export_worker_waits_for_its_spec_and_ends_quietly_when_none_comes():
+    spare = worker.start(None)  # the pool's while renders run: it imports the exporters meanwhile
+    time.sleep(0.5)
+    assert spare.poll() is None  # waiting on its stdin
+    spare.stdin.close()  # the run needed no more exports
+    assert spare.wait(timeout=60) == 0 and spare.stdout.read() == ""
 
 
 def test_render_units_cover_the_missing_frames_in_stretches_cut_for_the_workers():

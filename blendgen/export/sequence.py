@@ -27,7 +27,6 @@ from blendgen.export.mot import sequence_folder, write_mot
 from blendgen.export.objects import frame_records, labels_document, labels_json
 from blendgen.export.occlusion import flow_occlusions, moved_depth, stereo_occlusions
 from blendgen.export.outputs import resolve_outputs
-from blendgen.export.preview import write_preview
 from blendgen.export.samples import Samples, read_samples
 from blendgen.export.silhouettes import load_meshes
 from blendgen.export.source import RenderedSequence
@@ -370,7 +369,9 @@ def export_sequence(source: str | Path | RenderedSequence, root: str | Path, out
             scale.counts += np.asarray(states[frame]["flow_scale"], np.int64)
         write_sequence_flow_viz([(out.training("flow", f, ".flo"), out.training("flow_viz", f, ".png"))
                                  for f in range(1, count)], scale.value())
-    if flags["preview"]:
+    if flags["preview"]:  # opt-in: its video and colour-map libraries load only when asked for
+        from blendgen.export.preview import write_preview
+
         write_preview(out.video / "preview.mp4", out.training, count, seq.size, seq.metadata["fps"], flags,
                       final.final is not None)
     if seq.supersample > 1:

@@ -39,8 +39,14 @@ class LocalPool:
         # Cycles' CPU threads per render unit: the cores shared out (None: all of them)
         self.threads = None if workers == 1 else max(1, len(os.sched_getaffinity(0)) // workers)
         self.exporting = False
+        self.spare = None  # an export worker started ahead (keep_spare), its imports done when its unit comes
         self.events: queue.Queue = queue.Queue()
         self.processes: dict = {}  # unit -> worker process
+
+    def keep_spare(self) -> None:
+        """Have an export worker started and waiting: an export due soon skips its process start."""
+        if self.spare is None:
+            self.spare = worker.start(None)
 
     def can_start(self, unit) -> bool:
         return not self.exporting if unit.kind == "export" else bool(self.slots)
@@ -54,7 +60,11 @@ class LocalPool:
             slot = self.slots.pop(0)
             if self.gpus:
                 env["CUDA_VISIBLE_DEVICES"] = str(slot % self.gpus)
-        process = worker.start(spec, env)
+        if unit.kind == "export" and self.spare is not None:
+            process, self.spare = self.spare, None
+            worker.send(process, spec)
+        else:
+            process = worker.start(spec, env)
         self.processes[unit] = process
 
         def follow():
@@ -79,6 +89,7 @@ class LocalPool:
 
     def stop(self) -> None:
         """Kill every running worker (and what it started) at once."""
+        self.close()
         for process in list(self.processes.values()):
             try:
                 os.killpg(process.pid, signal.SIGKILL)
@@ -86,6 +97,13 @@ class LocalPool:
                 pass
         for process in list(self.processes.values()):
             process.wait()
+
+    def close(self) -> None:
+        """End the spare worker, if any: the run needs no more."""
+        if self.spare is not None:
+            self.spare.kill()
+            self.spare.wait()
+            self.spare = None
 
 
 def _ray_unit(spec: dict, events, key) -> tuple[int, str]:
@@ -147,8 +165,14 @@ class RayPool:
             return None
         return self.units[tuple(key)], event
 
+    def keep_spare(self) -> None:
+        """Nothing: a Ray task starts its worker where Ray places it."""
+
     def stop(self) -> None:
         for ref in list(self.refs):
             self.ray.cancel(ref, force=True)
         self.refs.clear()
+        self.close()
+
+    def close(self) -> None:
         self.ray.shutdown()

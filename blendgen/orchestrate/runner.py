@@ -229,12 +229,14 @@ class Run:
                 self.progress.message(f"blendgen: {self.root}: every unit is done already")
             while (self.pending or self.running) and not self.stop_status:
                 self.start_ready(pool)
+                if any(u.kind == "export" for u in [*self.pending, *self.blocked]):
+                    pool.keep_spare()  # its imports overlap the renders
                 item = pool.next_event(timeout=0.2)
                 if item is not None:
                     self.handle(*item)
         finally:
-            if pool is not None and (self.stop_status or self.running):
-                pool.stop()
+            if pool is not None:
+                pool.stop() if self.stop_status or self.running else pool.close()
             for unit in list(self.running):
                 self.running.discard(unit)
                 self.cleanup(unit)

@@ -16,15 +16,18 @@ when blendgen.errors.recipe_key knows it, and its traceback stays in the log.
 
 Everything else the process prints, Blender's chatter included, goes to the unit's log file (or to
 stderr with ``verbose``). A crash (exit status 1, or a signal) leaves its traceback in that log.
-The parent starts it with ``start``: in a session of its own, so that a Ctrl-C on the terminal reaches
+The parent starts it with ``start``, or starts a spare export worker ahead (``start(None)``: it imports the
+exporters while the renders run, then waits for its spec, ``send``); in a session of its own, so that a Ctrl-C on the terminal reaches
 the parent only, and bound to die with it (Linux ``PR_SET_PDEATHSIG``), so that killing the parent,
 even with SIGKILL, never leaves a Blender rendering on.
 """
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import errno
+import io
 import json
 import os
 import signal
@@ -38,8 +41,9 @@ UNWRITABLE = 3  # exit status: the output cannot be written (full disk, quota, r
 WRITE_FAILURES = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EFBIG, errno.EACCES}
 
 
-def start(spec: dict, env: dict | None = None) -> subprocess.Popen:
-    """Start a worker for ``spec``; read its events with ``events``."""
+def start(spec: dict | None, env: dict | None = None) -> subprocess.Popen:
+    """Start a worker for ``spec``; read its events with ``events``. ``spec`` None: a spare export worker,
+    which imports the exporters now and waits for its spec (``send``)."""
     parent = os.getpid()
 
     def die_with_parent():
@@ -47,12 +51,22 @@ def start(spec: dict, env: dict | None = None) -> subprocess.Popen:
         if os.getppid() != parent:  # the parent died before prctl took effect
             os._exit(1)
 
-    process = subprocess.Popen([sys.executable, "-m", "blendgen.orchestrate.worker"], stdin=subprocess.PIPE,
+    spare = [] if spec is not None else ["--spare"]
+    process = subprocess.Popen([sys.executable, "-m", "blendgen.orchestrate.worker", *spare], stdin=subprocess.PIPE,
                                stdout=subprocess.PIPE, env=env, start_new_session=True,
                                preexec_fn=die_with_parent, text=True)
-    process.stdin.write(json.dumps(spec))
-    process.stdin.close()
+    if spec is not None:
+        send(process, spec)
     return process
+
+
+def send(process: subprocess.Popen, spec: dict) -> None:
+    """Give a started worker its spec (one that died meanwhile is reported by its exit status)."""
+    try:
+        process.stdin.write(json.dumps(spec))
+        process.stdin.close()
+    except BrokenPipeError:
+        pass
 
 
 def events(process: subprocess.Popen):
@@ -105,8 +119,23 @@ def _own_fault(error: Exception) -> str | None:
     return f"{os.path.relpath(path, os.path.dirname(package))}:{innermost.lineno}"
 
 
+def _import_exporters() -> None:
+    """A spare worker's imports while it waits for its spec: quiet, and any error is left to the unit (the
+    import is tried again when it runs, and fails where its log catches it)."""
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        try:
+            import blendgen.export.sequence  # noqa: F401
+        except Exception:
+            pass
+
+
 def main() -> int:
-    spec = json.loads(sys.stdin.read())
+    if sys.argv[1:] == ["--spare"]:
+        _import_exporters()
+    text = sys.stdin.read()
+    if not text:  # a spare that no unit needed: its parent is done
+        return 0
+    spec = json.loads(text)
     report = os.fdopen(os.dup(1), "w", buffering=1)
     if spec.get("log"):
         os.makedirs(os.path.dirname(spec["log"]), exist_ok=True)
