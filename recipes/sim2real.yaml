@@ -1,6 +1,6 @@
 # The sim-to-real benchmark's training set (benchmarks/sim2real.py, docs/sim2real.md), the variant that
-# scored best on real footage (v6): drones and birds seen from the ground against the sky, as surveillance
-# cameras see them, five drones and three birds a frame. Domain-randomised: worlds (tree-lined landscapes
+# scored best on real footage (v9): drones and birds seen from the ground against the sky, as surveillance
+# cameras see them, eight drones and four birds a frame. Domain-randomised: worlds (tree-lined landscapes
 # under clouds, fields, HDRI skies; clear air or light haze), sun, camera pointing and focal length, the
 # airframes of real footage (F450, Phantom-, Mavic-, Matrice-class, toy quads) in real colours, bird species
 # with dark plumage, drones 12-110 m away (about 4-60 px), birds 20-250 m (about 2-15 px), and a real
@@ -38,10 +38,10 @@ camera:
   rotation: [{range: [91, 104]}, 0, {range: [0, 360]}]   # level to 14 deg up, any heading
 drones:
   - name: d1
-    model: {choice: [f450, f450, camera_quad, mavic, hubsan_x4, large_quad, random]}
-    color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.3, 0.3, 0.32], [0.8, 0.1, 0.1]]}
-    accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04], [0.3, 0.3, 0.3]]}
-    material: {choice: [plastic, matte, carbon]}
+    model: &small_frames {choice: [f450, f450, camera_quad, mavic, hubsan_x4, large_quad, random]}
+    color: &small_colors {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.3, 0.3, 0.32], [0.8, 0.1, 0.1]]}
+    accent: &small_accents {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04], [0.3, 0.3, 0.3]]}
+    material: &finishes {choice: [plastic, matte, carbon]}
     flight:
       encounter: &drone_flight
         choice:             # a box of half-width `extent` around a point `distance` m along the view
@@ -49,52 +49,34 @@ drones:
           - {kind: random, distance: {range: [25, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
           - {kind: random, distance: {range: [50, 110]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
   - name: d2
-    model: {choice: [f450, camera_quad, matrice, hexa_900, mavic, fixed_wing, random]}
-    color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.3, 0.3, 0.32]]}
-    accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04]]}
-    material: {choice: [plastic, matte, carbon]}
-    flight:
-      encounter: *drone_flight
+    model: &large_frames {choice: [f450, camera_quad, matrice, hexa_900, mavic, fixed_wing, random]}
+    color: &large_colors {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.3, 0.3, 0.32]]}
+    accent: &large_accents {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04]]}
+    material: *finishes
+    flight: {encounter: *drone_flight}
   - name: d3
     model: {choice: [f450, camera_quad, mavic, matrice, hexacopter, random]}
     color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.8, 0.1, 0.1]]}
     accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04]]}
-    flight:
-      encounter: *drone_flight
-  - name: d4
-    model: {choice: [f450, f450, camera_quad, mavic, hubsan_x4, large_quad, random]}
-    color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.3, 0.3, 0.32], [0.8, 0.1, 0.1]]}
-    accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04], [0.3, 0.3, 0.3]]}
-    material: {choice: [plastic, matte, carbon]}
-    flight:
-      encounter: *drone_flight
-  - name: d5
-    model: {choice: [f450, camera_quad, matrice, hexa_900, mavic, fixed_wing, random]}
-    color: {choice: [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05], [0.3, 0.3, 0.32]]}
-    accent: {choice: [[0.9, 0.9, 0.9], [0.75, 0.08, 0.06], [0.04, 0.04, 0.04]]}
-    material: {choice: [plastic, matte, carbon]}
-    flight:
-      encounter: *drone_flight
+    flight: {encounter: *drone_flight}
+  - {name: d4, model: *small_frames, color: *small_colors, accent: *small_accents, material: *finishes, flight: {encounter: *drone_flight}}
+  - {name: d5, model: *large_frames, color: *large_colors, accent: *large_accents, material: *finishes, flight: {encounter: *drone_flight}}
+  - {name: d6, model: *small_frames, color: *small_colors, accent: *small_accents, material: *finishes, flight: {encounter: *drone_flight}}
+  - {name: d7, model: *large_frames, color: *large_colors, accent: *large_accents, material: *finishes, flight: {encounter: *drone_flight}}
+  - {name: d8, model: *small_frames, color: *small_colors, accent: *small_accents, material: *finishes, flight: {encounter: *drone_flight}}
 birds:
   - name: b1
-    model: {choice: [pigeon, gull, swallow, raptor, sparrow]}
-    color: {choice: [null, [0.03, 0.03, 0.035], [0.08, 0.08, 0.09], [0.2, 0.17, 0.14]]}  # crows, jackdaws, starlings
+    model: &bird_species {choice: [pigeon, gull, swallow, raptor, sparrow]}
+    color: &plumage {choice: [null, [0.03, 0.03, 0.035], [0.08, 0.08, 0.09], [0.2, 0.17, 0.14]]}  # crows, jackdaws, starlings
     flight:
       encounter: &bird_flight
         choice:             # birds as far as real footage's: about 2-15 px
           - {kind: random, distance: {range: [20, 50]}, lateral: {range: [-2, 2]}, height: {range: [-1.2, 1.2]}, extent: 1.5, speed: 4}
           - {kind: random, distance: {range: [50, 120]}, lateral: {range: [-4, 4]}, height: {range: [-2.5, 2.5]}, extent: 3, speed: 6}
           - {kind: random, distance: {range: [120, 250]}, lateral: {range: [-8, 8]}, height: {range: [-5, 5]}, extent: 6, speed: 8}
-  - name: b2
-    model: {choice: [pigeon, gull, swallow, raptor, sparrow]}
-    color: {choice: [null, [0.03, 0.03, 0.035], [0.08, 0.08, 0.09], [0.2, 0.17, 0.14]]}  # crows, jackdaws, starlings
-    flight:
-      encounter: *bird_flight
-  - name: b3
-    model: {choice: [pigeon, gull, swallow, raptor, sparrow]}
-    color: {choice: [null, [0.03, 0.03, 0.035], [0.08, 0.08, 0.09], [0.2, 0.17, 0.14]]}  # crows, jackdaws, starlings
-    flight:
-      encounter: *bird_flight
+  - {name: b2, model: *bird_species, color: *plumage, flight: {encounter: *bird_flight}}
+  - {name: b3, model: *bird_species, color: *plumage, flight: {encounter: *bird_flight}}
+  - {name: b4, model: *bird_species, color: *plumage, flight: {encounter: *bird_flight}}
 render:
   samples: 8
   view_transform: {choice: [Standard, AgX, Filmic]}

@@ -340,8 +340,11 @@ def test_frames_are_exported_ahead_of_the_renders_with_the_bytes_of_one_export(l
 @default_blender_only
 def test_sigkill_during_the_export_then_resume_exports_only_the_frames_left_and_the_same_bytes(long_sequence,
                                                                                                tmp_path):
-    recipe, reference, _ = long_sequence
+    recipe, reference, root = long_sequence
     out = tmp_path / "out"
+    shutil.copytree(root / "renders", out / "renders")  # rendered, and recorded so, but nothing exported:
+    rendered = [line for line in (root / "manifest.jsonl").read_text().splitlines() if '"kind": "frame"' in line]
+    (out / "manifest.jsonl").write_text("".join(line + "\n" for line in rendered))  # one export of 24 frames
     argv = [sys.executable, "-m", "blendgen", "render", str(recipe), "-o", str(out), "--workers", "1"]
     process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     exported = []
