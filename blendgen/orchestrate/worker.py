@@ -16,10 +16,10 @@ when blendgen.errors.recipe_key knows it, and its traceback stays in the log.
 
 Everything else the process prints, Blender's chatter included, goes to the unit's log file (or to
 stderr with ``verbose``). A crash (exit status 1, or a signal) leaves its traceback in that log.
-The parent starts it with ``start``, or starts a spare export worker ahead (``start(None)``: it imports the
-exporters while the renders run, then waits for its spec, ``send``); in a session of its own, so that a Ctrl-C on the terminal reaches
-the parent only, and bound to die with it (Linux ``PR_SET_PDEATHSIG``), so that killing the parent,
-even with SIGKILL, never leaves a Blender rendering on.
+The parent starts it with ``start``, or starts a spare export worker ahead (``start(None)``: it imports
+the exporters while the renders run, then waits for its spec, ``send``); in a session of its own, so that
+a Ctrl-C on the terminal reaches the parent only, and bound to die with it (Linux ``PR_SET_PDEATHSIG``),
+so that killing the parent, even with SIGKILL, never leaves a Blender rendering on.
 """
 
 from __future__ import annotations

@@ -17,7 +17,7 @@ import bpy
 from mathutils import Vector
 
 from blendgen.blender.scenes import lines, materials, turbines
-from blendgen.blender.scenes.pieces import Pieces, heading_axes
+from blendgen.blender.scenes.pieces import Pieces, compass, heading_axes
 from blendgen.blender.scenes.trees import SINK
 
 STOREY = BAY = 3.0  # m
@@ -51,8 +51,7 @@ class _Block:
     """The frame of a building group: ``point(s, t)`` is s m across and t m ahead of the origin."""
 
     def __init__(self, group):
-        a = math.radians(group["azimuth"])
-        self.ahead = Vector((math.sin(a), math.cos(a), 0.0))
+        self.ahead = compass(group["azimuth"])
         self.across = Vector((self.ahead.y, -self.ahead.x, 0.0))
         self.heading = math.atan2(self.across.y, self.across.x)
 

@@ -15,6 +15,12 @@ from mathutils import Vector
 UV_MAP, COLOUR = "facade", "colour"
 
 
+def compass(azimuth):
+    """Unit vector of the compass direction ``azimuth`` (degrees clockwise from +y, seen from above)."""
+    a = math.radians(azimuth)
+    return Vector((math.sin(a), math.cos(a), 0.0))
+
+
 def heading_axes(heading):
     """Unit vectors (along, across) of a horizontal ``heading`` (radians counter-clockwise from +x)."""
     along = Vector((math.cos(heading), math.sin(heading), 0.0))

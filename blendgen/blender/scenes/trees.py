@@ -13,6 +13,7 @@ import bpy
 from mathutils import Matrix, Vector
 
 from blendgen.blender.scenes.geometry import plain_material
+from blendgen.blender.scenes.pieces import Pieces, compass
 
 REFERENCE_HEIGHT = 14.0  # m, variants are built this tall and scaled to each tree's height
 VARIANTS = 4
@@ -20,29 +21,13 @@ SIDES = 5  # of a branch's cross-section
 SINK = 0.5  # m of trunk below the ground, for ground that is not flat under the tree
 
 
-class _Mesh:
-    def __init__(self):
-        self.corners, self.faces = [], []
-
-    def tube(self, start, end, r0, r1):
-        axis = (end - start).normalized()
-        side = axis.orthogonal().normalized()
-        other = axis.cross(side)
-        first = len(self.corners)
-        for centre, radius in ((start, r0), (end, r1)):
-            for k in range(SIDES):
-                angle = 2 * math.pi * k / SIDES
-                self.corners.append(tuple(centre + radius * (math.cos(angle) * side + math.sin(angle) * other)))
-        for k in range(SIDES):
-            n = (k + 1) % SIDES
-            self.faces.append((first + k, first + n, first + SIDES + n, first + SIDES + k))
+class _Mesh(Pieces):
+    """A variant's wood or crown: tubes of SIDES sides, and leaf quads."""
 
     def quad(self, centre, size, rng):
         frame = Matrix.Rotation(rng.uniform(0, math.pi), 3, "X") @ Matrix.Rotation(rng.uniform(0, 2 * math.pi), 3, "Z")
-        first = len(self.corners)
-        for x, y in ((-1, -0.6), (1, -0.6), (1, 0.6), (-1, 0.6)):
-            self.corners.append(tuple(centre + frame @ Vector((x * size / 2, y * size / 2, 0.0))))
-        self.faces.append((first, first + 1, first + 2, first + 3))
+        self.add([centre + frame @ Vector((x * size / 2, y * size / 2, 0.0))
+                  for x, y in ((-1, -0.6), (1, -0.6), (1, 0.6), (-1, 0.6))], [(0, 1, 2, 3)])
 
 
 def _turn(direction, rng, low, high):
@@ -57,12 +42,12 @@ def _branches(wood, crown, rng, levels, leaves):
     """A broadleaf skeleton: each branch forks into 2-3 shorter, thinner ones; ``leaves`` leaf quads (into
     ``crown``) around each tip."""
     trunk_top = Vector((rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), REFERENCE_HEIGHT * rng.uniform(0.3, 0.42)))
-    wood.tube(Vector((0, 0, -SINK)), trunk_top, 0.28, 0.22)
+    wood.tube(Vector((0, 0, -SINK)), trunk_top, 0.28, 0.22, SIDES)
     stack = [(trunk_top, _turn(Vector((0, 0, 1)), rng, 0, 10), REFERENCE_HEIGHT * 0.24, 0.2, 1)]
     while stack:
         start, direction, length, radius, level = stack.pop()
         end = start + direction * length
-        wood.tube(start, end, radius, radius * 0.7)
+        wood.tube(start, end, radius, radius * 0.7, SIDES)
         if level == levels:
             for _ in range(leaves):
                 crown.quad(end + Vector([rng.uniform(-0.5, 0.5) for _ in range(3)]), rng.uniform(0.5, 0.9), rng)
@@ -75,24 +60,21 @@ def _branches(wood, crown, rng, levels, leaves):
 def _conifer(wood, mesh, rng):
     """A spruce-like trunk with tiers of jagged needle cones, narrowing upwards."""
     height = REFERENCE_HEIGHT
-    wood.tube(Vector((0, 0, -SINK)), Vector((0, 0, height)), 0.25, 0.03)
+    wood.tube(Vector((0, 0, -SINK)), Vector((0, 0, height)), 0.25, 0.03, SIDES)
     tiers = 9
     for tier in range(tiers):
         t = tier / tiers
         bottom = height * (0.12 + 0.8 * t)
         top = bottom + height * 0.2
         radius = height * 0.24 * (1 - t) + 0.3
-        first = len(mesh.corners)
-        ring = 11
+        ring, corners = 11, []
         for k in range(ring):
             angle = 2 * math.pi * (k + rng.random() * 0.5) / ring
             r = radius * rng.uniform(0.75, 1.1)
-            mesh.corners.append((r * math.cos(angle), r * math.sin(angle), bottom - rng.uniform(0, 0.4)))
-        mesh.corners.append((0.0, 0.0, min(top, height + 0.5)))
-        apex = len(mesh.corners) - 1
-        for k in range(ring):
-            mesh.faces.append((first + k, first + (k + 1) % ring, apex))
-        mesh.faces.append(tuple(range(first + ring - 1, first - 1, -1)))  # the underside
+            corners.append((r * math.cos(angle), r * math.sin(angle), bottom - rng.uniform(0, 0.4)))
+        corners.append((0.0, 0.0, min(top, height + 0.5)))  # the apex
+        mesh.add(corners, [(k, (k + 1) % ring, ring) for k in range(ring)]
+                 + [tuple(range(ring - 1, -1, -1))])  # the underside
 
 
 # broadleaves: levels of forking, leaf quads per twig
@@ -128,24 +110,19 @@ def variants(species, rng, materials):
     return out
 
 
-def _compass(azimuth):
-    a = math.radians(azimuth)
-    return Vector((math.sin(a), math.cos(a), 0.0))
-
-
 def places(group, rng):
     """(x, y) of each tree of a ``trees`` group: a ``line`` across the direction ``azimuth`` at ``distance``
     (trees evenly spaced along ``length``, jittered within ``depth``), a ``forest`` filling the band
     ``length`` wide from ``distance`` to ``distance + depth``, or ``scattered`` single trees all around in
     the ring from ``distance`` to ``distance + depth``."""
     count, distance, depth, length = group["count"], group["distance"], group["depth"], group["length"]
-    ahead = _compass(group["azimuth"])
+    ahead = compass(group["azimuth"])
     across = Vector((ahead.y, -ahead.x, 0.0))
     out = []
     for index in range(count):
         if group["layout"] == "scattered":
             radius = math.sqrt(rng.uniform(distance**2, (distance + depth)**2))
-            point = _compass(rng.uniform(0, 360)) * radius
+            point = compass(rng.uniform(0, 360)) * radius
         else:
             along = (index + 0.5) / count + rng.uniform(-0.3, 0.3) / count if group["layout"] == "line" \
                 else rng.random()

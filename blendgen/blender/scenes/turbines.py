@@ -13,13 +13,8 @@ from mathutils import Vector
 
 from blendgen.blender import movers
 from blendgen.blender.scenes import materials
-from blendgen.blender.scenes.pieces import Pieces
+from blendgen.blender.scenes.pieces import Pieces, compass
 from blendgen.blender.scenes.trees import SINK
-
-
-def _compass(azimuth):
-    a = math.radians(azimuth)
-    return Vector((math.sin(a), math.cos(a), 0.0))
 
 
 def _rotor(name, diameter, collection):
@@ -48,9 +43,9 @@ def build(specs, heights, rng, collection):
     static = Pieces()
     number = 0
     for spec in specs:
-        ahead = _compass(spec["azimuth"])
+        ahead = compass(spec["azimuth"])
         across = Vector((ahead.y, -ahead.x, 0.0))
-        front = _compass(spec["facing"] if spec["facing"] is not None else (spec["azimuth"] + 180.0) % 360.0)
+        front = compass(spec["facing"] if spec["facing"] is not None else (spec["azimuth"] + 180.0) % 360.0)
         diameter, count = spec["rotor_diameter"], spec["count"]
         for index in range(count):
             along = (index + 0.5) / count - 0.5 + rng.uniform(-0.2, 0.2) / count
