@@ -40,7 +40,7 @@ sys.path.insert(0, str(REPO))
 from blendgen.errors import UserError  # noqa: E402
 from blendgen.sim2real.crops import LABELS, cut_crops  # noqa: E402
 from blendgen.sim2real.detection import IOU_THRESHOLDS  # noqa: E402
-from blendgen.sim2real.metrics import classification_scores  # noqa: E402
+from blendgen.sim2real.metrics import bootstrap_intervals, classification_scores  # noqa: E402
 from blendgen.sim2real.yolo_sets import YoloSet, parse_box_padding, read_yolo_set  # noqa: E402
 
 # real_drones_dev's README: a drone box of 33 x 26 px holds a drone of about 10 x 6, a bird box of 26 x 26
@@ -116,26 +116,32 @@ def proxy(args, synthetic, reals, seconds) -> dict:
     real_crops = {name: cut_crops(s, box_padding=args.real_box_padding, seed=args.seed) for name, s in reals.items()}
     model = timed(seconds, "proxy_train", cnn.train, train_crops, seed=args.seed, settings=settings)
 
-    def scores(probabilities, crops):
-        return classification_scores(probabilities, crops.labels, crops.object_px)
+    def scores(probabilities, crops, versus=None):
+        return {**classification_scores(probabilities, crops.labels, crops.object_px),
+                "intervals": bootstrap_intervals(probabilities, crops.labels, crops.groups, versus=versus,
+                                                 seed=args.seed)}
 
+    synthetic = {name: cnn.predict(model, c) for name, c in real_crops.items()}
+    reference, protocol = {}, None
+    if not args.no_reference:
+        start = time.perf_counter()
+        if args.reference_train:
+            reference_crops = cut_crops(read_yolo_set(args.reference_train), box_padding=args.real_box_padding,
+                                        seed=args.seed)
+            trained = cnn.train(reference_crops, seed=args.seed, settings=settings)
+            reference = {name: cnn.predict(trained, c) for name, c in real_crops.items()}
+            protocol = f"trained on {args.reference_train}"
+        else:
+            name, crops = next(iter(real_crops.items()))
+            reference = {name: cnn.cross_validated(crops, seed=args.seed, settings=settings)}
+            protocol = f"{name} in two folds of its clips, each scored by a network trained on the other"
+        seconds["proxy_reference"] = round(time.perf_counter() - start, 1)
     out = {"train_crops": {name: int((train_crops.labels == k).sum()) for k, name in enumerate(LABELS)},
-           "synthetic": {name: scores(cnn.predict(model, c), c) for name, c in real_crops.items()}}
-    if args.no_reference:
-        return out
-    start = time.perf_counter()
-    if args.reference_train:
-        reference_crops = cut_crops(read_yolo_set(args.reference_train), box_padding=args.real_box_padding,
-                                    seed=args.seed)
-        reference = cnn.train(reference_crops, seed=args.seed, settings=settings)
-        out["reference"] = {name: scores(cnn.predict(reference, c), c) for name, c in real_crops.items()}
-        out["reference_protocol"] = f"trained on {args.reference_train}"
-    else:
-        name, crops = next(iter(real_crops.items()))
-        probabilities = cnn.cross_validated(crops, seed=args.seed, settings=settings)
-        out["reference"] = {name: scores(probabilities, crops)}
-        out["reference_protocol"] = f"{name} in two folds of its clips, each scored by a network trained on the other"
-    seconds["proxy_reference"] = round(time.perf_counter() - start, 1)
+           "synthetic": {name: scores(p, real_crops[name], versus=reference.get(name))
+                         for name, p in synthetic.items()}}
+    if reference:
+        out["reference"] = {name: scores(p, real_crops[name]) for name, p in reference.items()}
+        out["reference_protocol"] = protocol
     return out
 
 
@@ -178,6 +184,7 @@ def summary(result: dict) -> dict:
         return {"real_set": real, "proxy": result["proxy"]["synthetic"][real]}
     synthetic, reference = result["proxy"]["synthetic"][real], result["proxy"]["reference"][real]
     out = {"real_set": real, "proxy_accuracy": synthetic["accuracy"], "proxy_reference_accuracy": reference["accuracy"],
+           "proxy_accuracy_minus_reference": synthetic["intervals"]["difference"]["accuracy"],
            "proxy_auc_drone_vs_background": synthetic["auc_drone_vs_background"],
            "proxy_auc_drone_vs_bird": synthetic["auc_drone_vs_bird"], "proxy_drone_recall": synthetic["recall"]["drone"]}
     targets = {"proxy_accuracy_at_least_reference": (synthetic["accuracy"] or 0) >= (reference["accuracy"] or 0),
@@ -212,8 +219,15 @@ def write_plots(out: Path, curves: dict) -> None:
         plt.close(figure)
 
 
-def _f(value) -> str:
-    return "–" if value is None else f"{value:.3f}"
+FIGURE_NAMES = {"accuracy": "accuracy", "drone_recall": "drone recall", "auc_drone_vs_background": "AUC drone–background",
+                "auc_drone_vs_bird": "AUC drone–bird"}
+
+
+def _f(value, interval=None, signed=False) -> str:
+    if value is None:
+        return "–"
+    number = f"{value:+.3f}" if signed else f"{value:.3f}"
+    return number if interval is None else f"{number} [{interval[0]:.3f}, {interval[1]:.3f}]"
 
 
 def markdown(result: dict) -> str:
@@ -225,10 +239,18 @@ def markdown(result: dict) -> str:
     proxy = result["proxy"]
     for model in ("synthetic", "reference"):
         for real, s in proxy.get(model, {}).items():
-            lines.append(f"| {real} | {model} | {_f(s['accuracy'])} | {_f(s['recall']['drone'])} | "
+            ci = s["intervals"]
+            lines.append(f"| {real} | {model} | {_f(s['accuracy'], ci['accuracy'])} | "
+                         f"{_f(s['recall']['drone'], ci['drone_recall'])} | "
                          f"{_f(s['recall']['bird'])} | {_f(s['recall']['background'])} | "
-                         f"{_f(s['auc_drone_vs_background'])} | {_f(s['auc_drone_vs_bird'])} | "
-                         f"{_f(s['drones_called_birds'])} |")
+                         f"{_f(s['auc_drone_vs_background'], ci['auc_drone_vs_background'])} | "
+                         f"{_f(s['auc_drone_vs_bird'], ci['auc_drone_vs_bird'])} | {_f(s['drones_called_birds'])} |")
+    lines += ["", "In brackets: the central 95 % of a bootstrap over the real set's clips."]
+    for real, s in proxy["synthetic"].items():
+        if "difference" in s["intervals"]:
+            lines.append(f"Synthetic minus reference on {real} (the same resamples): " + ", ".join(
+                f"{FIGURE_NAMES[figure]} {_f(d['value'], d['interval'], signed=True)}"
+                for figure, d in s["intervals"]["difference"].items()) + ".")
     lines += ["", f"Reference: {proxy.get('reference_protocol', 'skipped (--no-reference)')}."]
     if "detector" in result:
         lines += ["", "## Detector (YOLOv8n from scratch)", "",

@@ -1,5 +1,6 @@
 """The sim-to-real scoring code (blendgen/sim2real) against hand-computed cases: COCO AP at each IoU,
-F1-optimal recall, confusions, ROC AUC, crops, and the crop proxy on separable toy data."""
+F1-optimal recall, confusions, ROC AUC, clip-bootstrap intervals, crops, and the crop proxy on separable
+toy data."""
 
 import dataclasses
 
@@ -11,7 +12,7 @@ import yaml
 from blendgen.errors import UserError
 from blendgen.sim2real.crops import BACKGROUND, BIRD, DRONE, cut_crops
 from blendgen.sim2real.detection import Detection, score_detections
-from blendgen.sim2real.metrics import classification_scores, roc_auc
+from blendgen.sim2real.metrics import bootstrap_intervals, classification_scores, roc_auc
 from blendgen.sim2real.yolo_sets import object_extent, parse_box_padding, read_yolo_set
 from conftest import loader
 
@@ -123,6 +124,26 @@ def test_classification_scores_by_hand():
     assert scores["drones_called_birds"] == pytest.approx(1 / 3)
     assert scores["confusion"]["counts"] == [[2, 1, 0], [0, 1, 0], [1, 0, 1]]
     assert [scores["drone_recall_by_size"][k]["recall"] for k in ("small", "medium", "large")] == [1.0, 0.0, 1.0]
+
+
+def test_clip_bootstrap_intervals_by_hand():
+    labels = np.array([DRONE, BACKGROUND, DRONE, BACKGROUND])
+    perfect = np.eye(3)[labels]
+    # clip a right, clip b wrong: a resample of two clips is aa, ab or ba, bb (accuracy 1, 0.5, 0.5, 0)
+    half = np.eye(3)[[DRONE, BACKGROUND, BIRD, DRONE]]
+    groups = np.array(["a", "a", "b", "b"])
+    one_clip = bootstrap_intervals(half, labels, np.array(["a"] * 4))
+    assert one_clip["accuracy"] == [0.5, 0.5]  # every resample is the whole set
+    assert one_clip["drone_recall"] == [0.5, 0.5]
+    mixed = bootstrap_intervals(half, labels, groups, versus=perfect)
+    assert mixed["accuracy"] == [0.0, 1.0]  # aa and bb each come a quarter of the time
+    assert mixed["difference"]["accuracy"]["value"] == -0.5
+    assert mixed["difference"]["accuracy"]["interval"] == [-1.0, 0.0]
+    same = bootstrap_intervals(perfect, labels, groups, versus=perfect)
+    assert all(same[figure] == [1.0, 1.0] for figure in ("accuracy", "drone_recall", "auc_drone_vs_background"))
+    assert same["auc_drone_vs_bird"] is None  # no bird in the set
+    assert same["difference"]["accuracy"] == {"value": 0.0, "interval": [0.0, 0.0]}
+    assert bootstrap_intervals(half, labels, groups, seed=3) == bootstrap_intervals(half, labels, groups, seed=3)
 
 
 def test_crops_are_centred_on_their_objects_and_backgrounds_touch_no_box(tmp_path):
