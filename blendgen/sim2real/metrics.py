@@ -38,10 +38,19 @@ def _share(numerator, denominator):
     return float(numerator / denominator) if denominator else None
 
 
+def _headline(probabilities: np.ndarray, labels: np.ndarray) -> dict:
+    """The INTERVAL_FIGURES of a set of crops."""
+    predicted, drone_score, drones = probabilities.argmax(axis=1), probabilities[:, DRONE], labels == DRONE
+    return {"accuracy": _share((predicted == labels).sum(), len(labels)),
+            "drone_recall": _share((predicted[drones] == DRONE).sum(), drones.sum()),
+            "auc_drone_vs_background": roc_auc(drone_score[drones], drone_score[labels == BACKGROUND]),
+            "auc_drone_vs_bird": roc_auc(drone_score[drones], drone_score[labels == BIRD])}
+
+
 def classification_scores(probabilities: np.ndarray, labels: np.ndarray, object_px: np.ndarray) -> dict:
     """Figures for class ``probabilities`` (N, 3) of crops with true ``labels`` and object extents."""
     predicted = probabilities.argmax(axis=1)
-    drone_score = probabilities[:, DRONE]
+    headline = _headline(probabilities, labels)
     confusion = np.zeros((len(LABELS), len(LABELS)), dtype=int)
     np.add.at(confusion, (labels, predicted), 1)
     drones = labels == DRONE
@@ -51,22 +60,14 @@ def classification_scores(probabilities: np.ndarray, labels: np.ndarray, object_
         by_size[name] = {"crops": int(inside.sum()), "recall": _share((predicted[inside] == DRONE).sum(), inside.sum())}
     return {
         "crops": {name: int((labels == k).sum()) for k, name in enumerate(LABELS)},
-        "accuracy": _share((predicted == labels).sum(), len(labels)),
+        "accuracy": headline["accuracy"],
         "recall": {name: _share(confusion[k, k], confusion[k].sum()) for k, name in enumerate(LABELS)},
-        "auc_drone_vs_background": roc_auc(drone_score[drones], drone_score[labels == BACKGROUND]),
-        "auc_drone_vs_bird": roc_auc(drone_score[drones], drone_score[labels == BIRD]),
+        "auc_drone_vs_background": headline["auc_drone_vs_background"],
+        "auc_drone_vs_bird": headline["auc_drone_vs_bird"],
         "drones_called_birds": _share(confusion[DRONE, BIRD], confusion[DRONE].sum()),
         "drone_recall_by_size": by_size,
         "confusion": {"rows": "true", "columns": "predicted", "labels": list(LABELS), "counts": confusion.tolist()},
     }
-
-
-def _headline(probabilities: np.ndarray, labels: np.ndarray) -> dict:
-    predicted, drone_score, drones = probabilities.argmax(axis=1), probabilities[:, DRONE], labels == DRONE
-    return {"accuracy": _share((predicted == labels).sum(), len(labels)),
-            "drone_recall": _share((predicted[drones] == DRONE).sum(), drones.sum()),
-            "auc_drone_vs_background": roc_auc(drone_score[drones], drone_score[labels == BACKGROUND]),
-            "auc_drone_vs_bird": roc_auc(drone_score[drones], drone_score[labels == BIRD])}
 
 
 def _clip_resamples(groups: np.ndarray, rounds: int, seed: int):
