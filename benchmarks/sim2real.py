@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import hashlib
 import json
 import os
 import subprocess
@@ -38,6 +37,8 @@ sys.path.insert(0, str(REPO))
 
 
 from blendgen.errors import UserError  # noqa: E402
+from blendgen.orchestrate.manifest import recipe_hash as fingerprint  # noqa: E402
+from blendgen.recipe.yamlio import load_yaml  # noqa: E402
 from blendgen.sim2real.crops import LABELS, cut_crops  # noqa: E402
 from blendgen.sim2real.detection import IOU_THRESHOLDS  # noqa: E402
 from blendgen.sim2real.metrics import bootstrap_intervals, classification_scores  # noqa: E402
@@ -97,8 +98,9 @@ def final_pass(synthetic: YoloSet, dataset: Path) -> YoloSet:
 
 
 def recipe_hash(args) -> str:
-    text = args.recipe.read_bytes() + f"\n{args.count}/{args.seed}".encode()
-    return hashlib.sha256(text).hexdigest()[:16]
+    """A fingerprint of the batch: the recipe as read (its comments and layout aside), count and seed."""
+    data, _ = load_yaml(str(args.recipe))
+    return fingerprint({"recipe": data, "count": args.count, "seed": args.seed})
 
 
 def timed(seconds: dict, stage: str, function, *a, **kw):
