@@ -7,13 +7,17 @@ The batch is ``--count`` sequences of the demo's field scene with two drones (``
 it checks the manifest and every file, renders nothing, and rewrites the dataset-wide annotations.
 Target: a resumed run costs < 2 % of the full run.
 
-One long sequence (``--long`` frames, one worker): the resume after a SIGKILL at 90 % of its frames, as
-a share of the whole run (target <= 15 % for 20 frames: it renders and exports the frames left, and
-makes the sequence's own files again); and its speed-up on several workers (one per GPU, or 2 on the CPU),
-which cut it in pieces. Last, the manifest of a 100000-frame batch (a render and an export line a frame):
+One long sequence (``--long`` frames at ``--long-resolution``, one worker): the resume after a SIGKILL at
+90 % of its frames, as a share of the whole run (target <= 15 % for 20 frames: it renders and exports the
+frames left, and makes the sequence's own files again); and its speed-up on several workers (one per GPU,
+or 2 on the CPU), which cut it in pieces. Its frames are larger than the batch's, a dozen seconds each on
+a 2-core CPU, as users' long sequences have (many seconds a frame): at 160x120 a frame takes about 1.3 s,
+and the fixed seconds of any run (a Blender's start, the scene's build and its first render) cost as much
+as the 2 frames left. Last, the manifest of a 100000-frame batch (a render and an export line a frame):
 its size and how long it takes to read.
 
-    .venv/bin/python benchmarks/batch_scaling.py [--count 4] [--frames 6] [--long 20] [--resolution 160x120] [--samples 16]
+    .venv/bin/python benchmarks/batch_scaling.py [--count 4] [--frames 6] [--long 20] [--resolution 160x120]
+        [--long-resolution 480x360] [--samples 16]
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ from blendgen.orchestrate.pools import gpu_count  # noqa: E402
 
 
 def batch_recipe(folder: Path, frames: int, resolution: list[int], samples: int, device: str) -> Path:
+    """The benchmark's recipe (the demo's field scene, two drones), written to ``folder``."""
     drone = {"model": {"choice": ["micro_quad", "large_quad"]}, "rpm": {"range": [6000, 9000]},
              "flight": {"points": [[{"range": [-1.5, -0.5]}, 0, 1.5], [{"range": [0.5, 1.5]}, 0.5, 1.7]]}}
     recipe = {
@@ -46,7 +51,7 @@ def batch_recipe(folder: Path, frames: int, resolution: list[int], samples: int,
         "drones": [{"name": "a", **drone}, {"name": "b", **drone}],
         "render": {"samples": samples, "device": device},
     }
-    path = folder / f"bench_{device}.yaml"
+    path = folder / f"bench_{device}_{resolution[0]}x{resolution[1]}.yaml"
     path.write_text(yaml.safe_dump(recipe, sort_keys=False))
     return path
 
@@ -96,9 +101,11 @@ def main() -> int:
     parser.add_argument("--frames", type=int, default=6)
     parser.add_argument("--long", type=int, default=20, help="frames of the long sequence")
     parser.add_argument("--resolution", default="160x120")
+    parser.add_argument("--long-resolution", default="480x360", help="the long sequence's frames")
     parser.add_argument("--samples", type=int, default=16)
     args = parser.parse_args()
     resolution = [int(v) for v in args.resolution.split("x")]
+    long_resolution = [int(v) for v in args.long_resolution.split("x")]
     with tempfile.TemporaryDirectory(prefix="blendgen-batch-") as work:
         work = Path(work)
         recipe = batch_recipe(work, args.frames, resolution, args.samples, "cpu")
@@ -117,14 +124,16 @@ def main() -> int:
         print(f"  Ray (local)   {frames / ray:6.2f} frames/s   {one / ray:.2f} x the speed of 1 local worker")
         print(f"  resumed run on the finished root: {resumed / one:.2%} of the full run (target < 2 %)")
 
-        def long(out, *extra):
+        def long(device, out, *extra):
+            recipe = batch_recipe(work, args.frames, long_resolution, args.samples, device)
             return ["batch", str(recipe), "--count", "1", "--frames", str(args.long), "-o", str(work / out), *extra]
 
-        whole = timed(long("long", "--workers", "1"))
-        killed_after(long("killed", "--workers", "1"), round(0.9 * args.long))
-        resume = timed(long("killed", "--workers", "1"))
-        spread = timed(long("spread", "--workers", "2"))
-        print(f"1 sequence x {args.long} frames, 1 worker: {args.long / whole:.2f} frames/s; the resume after a kill "
+        whole = timed(long("cpu", "long", "--workers", "1"))
+        killed_after(long("cpu", "killed", "--workers", "1"), round(0.9 * args.long))
+        resume = timed(long("cpu", "killed", "--workers", "1"))
+        spread = timed(long("cpu", "spread", "--workers", "2"))
+        print(f"1 sequence x {args.long} frames at {args.long_resolution}, 1 worker: {args.long / whole:.2f} frames/s; "
+              f"the resume after a kill "
               f"at 90 % costs {resume / whole:.1%} of the whole run (target <= 15 %); on 2 workers "
               f"{whole / spread:.2f} x the speed of 1")
         size, seconds = manifest_cost(work / "manifest", work / "long")
@@ -136,8 +145,8 @@ def main() -> int:
             every = batch("gpus", "--workers", str(gpus))
             print(f"GPU: 1 GPU {frames / single:.2f} frames/s; {gpus} GPUs {frames / every:.2f} frames/s "
                   f"({frames / every / gpus:.2f} per GPU, scaling {single / every:.2f} x on {gpus})")
-            single = timed(long("gpu_long1", "--workers", "1"))
-            every = timed(long("gpu_long", "--workers", str(gpus)))
+            single = timed(long("gpu", "gpu_long1", "--workers", "1"))
+            every = timed(long("gpu", "gpu_long", "--workers", str(gpus)))
             print(f"GPU: 1 sequence x {args.long} frames on {gpus} GPUs: {single / every:.2f} x the speed of 1 GPU")
     return 0 if resumed / one < 0.02 and resume / whole <= 0.15 else 1
 
