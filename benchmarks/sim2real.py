@@ -11,7 +11,7 @@ It renders (or reuses) a training set from a batch recipe (default ``recipes/sim
 2. detector (``--detector``): ultralytics YOLOv8n trained from scratch (no pretrained weights can be
    downloaded here) on the rendered frames at their native scale, run on the full real frames, scored
    with pycocotools at IoU 0.1, 0.25 and 0.5; as the reference, the same detector trained on real
-   frames over the same two folds of clips;
+   frames over the same two folds of clips, for as many gradient steps;
 3. prints one JSON line last (every figure, the recipe hash, frames rendered, seconds per stage) and
    writes ``sim2real.md`` and PR-curve plots beside it in ``--out``.
 
@@ -68,7 +68,8 @@ def parse_args():
                         help="skip the real-trained references (they depend on the real set and the seed alone)")
     parser.add_argument("--epochs", type=int, default=30, help="crop-classifier epochs")
     parser.add_argument("--detector", action="store_true", help="also train and score the YOLO detector")
-    parser.add_argument("--detector-epochs", type=int, default=30)
+    parser.add_argument("--detector-epochs", type=int, default=80,
+                        help="the synthetic-only detector's (80: it and its reference fit 90 min on 2 cores)")
     parser.add_argument("--detector-imgsz", type=int, default=320, help="training size (the rendered frames' scale)")
     parser.add_argument("--device", default="cpu", help="the detector's device: cpu, 0, 0,1 ...")
     parser.add_argument("--threads", type=int, default=2, help="PyTorch CPU threads (fixed for determinism)")

@@ -11,7 +11,7 @@ import yaml
 
 from blendgen.errors import UserError
 from blendgen.sim2real.crops import BACKGROUND, BIRD, DRONE, cut_crops
-from blendgen.sim2real.detection import Detection, score_detections
+from blendgen.sim2real.detection import Detection, loosened, score_detections
 from blendgen.sim2real.metrics import bootstrap_intervals, classification_scores, roc_auc
 from blendgen.sim2real.yolo_sets import object_extent, parse_box_padding, read_yolo_set
 from conftest import loader
@@ -91,6 +91,18 @@ def test_loose_boxes_are_binned_by_the_object_they_hold(boxes_set):
     # with box_padding 3 every drone is under 16 px: they all fall in "small"
     figures = score_detections(boxes_set, perfect(boxes_set), box_padding=3)["figures"]
     assert figures["drone@0.1"]["ap_by_size"] == {"small": pytest.approx(1.0), "medium": None, "large": None}
+
+
+def test_tight_detections_are_loosened_to_the_loose_set_convention(tmp_path):
+    # the real set's median drone: a 33 x 26 box around a 10 x 6 drone (its README); a tight, centred
+    # detection has IoU 60 / 858 = 0.07 with it, loosened by 3.3 it is 33 x 19.8 inside it: IoU 0.76
+    dataset = write_set(tmp_path, {"clip_frame_0001": [(0, 40, 20, 33, 26)]}, size=(128, 64))
+    tight = [Detection(0, (51.5, 30, 10, 6), 0.9, "drone")]
+    assert score_detections(dataset, tight, box_padding={"drone": 3.3})["figures"]["drone@0.1"]["ap"] == 0
+    figures = score_detections(dataset, loosened(tight, {"drone": 3.3}), box_padding={"drone": 3.3})["figures"]
+    assert figures["drone@0.5"]["ap"] == pytest.approx(1.0)
+    assert figures["drone@0.5"]["ap_by_size"] == {"small": pytest.approx(1.0), "medium": None, "large": None}
+    assert loosened(tight, {"bird": 6.5}) == tight  # a class the padding does not name keeps its box
 
 
 def test_drone_detections_on_aircraft_negatives_are_counted_per_subset(tmp_path):

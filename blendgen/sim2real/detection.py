@@ -5,8 +5,10 @@ detection: drones taken for birds, birds for drones, and drones "found" on image
 
 An object's size is its extent in pixels: the longer side of its box divided by the set's
 ``box_padding`` (as ``crops``), so the size bins mean the same on tight and loose boxes: small < 16 px,
-medium 16..32 px, large >= 32 px. COCOeval reads sizes from ``area``, so ground truth gets the area of
-its extent squared and detections the square of their longer side.
+medium 16..32 px, large >= 32 px. COCOeval reads sizes from ``area``: every box, ground truth and
+detection, gets the area of its extent squared. A detector that learnt tight boxes (blendgen's) is scored
+on a set of loose ones in that set's convention: ``loosened`` scales its boxes about their centres by
+the set's padding of their class first (a tight box inside a loose one has IoU ~0.1 with it).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from pycocotools.coco import COCO
 from pycocotools.cocoeval import COCOeval
 
 from blendgen.sim2real.metrics import SIZE_BINS
-from blendgen.sim2real.yolo_sets import YoloSet, object_extent
+from blendgen.sim2real.yolo_sets import YoloSet, object_extent, padding_of
 
 IOU_THRESHOLDS = (0.1, 0.25, 0.5)
 CATEGORIES = ("drone", "bird")  # scored classes; COCO ids 1, 2
@@ -32,6 +34,15 @@ class Detection:
     box: tuple[float, float, float, float]  # x, y, w, h pixels
     score: float
     category: str  # a name of CATEGORIES
+
+
+def loosened(detections: list[Detection], box_padding: float | dict[str, float]) -> list[Detection]:
+    """``detections`` with their boxes scaled about their centres by ``box_padding`` of their class."""
+    out = []
+    for d in detections:
+        k, (x, y, w, h) = padding_of(d.category, box_padding), d.box
+        out.append(Detection(d.image, (x + w * (1 - k) / 2, y + h * (1 - k) / 2, w * k, h * k), d.score, d.category))
+    return out
 
 
 def _category_id(name: str) -> int:
@@ -65,7 +76,8 @@ def _coco(dataset: YoloSet, detections: list[Detection], box_padding: float | di
     with contextlib.redirect_stdout(io.StringIO()):
         gt.createIndex()
     results = [{"image_id": d.image + 1, "category_id": _category_id(d.category), "bbox": list(map(float, d.box)),
-                "score": float(d.score), "area": max(d.box[2], d.box[3]) ** 2} for d in detections]
+                "score": float(d.score), "area": object_extent(d.box, d.category, box_padding) ** 2}
+               for d in detections]
     dt = COCO()
     dt.dataset = {"images": images, "categories": gt.dataset["categories"],
                   "annotations": [dict(r, id=k + 1, iscrowd=0) for k, r in enumerate(results)]}

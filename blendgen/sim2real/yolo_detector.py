@@ -4,8 +4,10 @@ pretrained weights can be downloaded here) on native-scale tiles, run on full re
 
 Both the synthetic-only detector and the real-trained reference learn from tiles of ``imgsz`` pixels
 cut at the frames' own scale (``tiles``), so neither sees objects resized; both run on the whole real
-frames at 640 pixels. The reference is trained and scored over the same two folds of clips as the crop
-proxy's, each fold scored by a detector that never saw its clips.
+frames at 640 pixels; the synthetic-only detector's tight boxes are ``loosened`` to the real set's
+convention before scoring. The reference is trained and scored over the same two folds of clips as the crop
+proxy's, each fold scored by a detector that never saw its clips, for as many gradient steps as the
+synthetic-only detector took: the same training budget, however many tiles each set has.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import cv2
 import numpy as np
 import yaml
 
-from blendgen.sim2real.detection import CATEGORIES, Detection, score_detections
+from blendgen.sim2real.detection import CATEGORIES, Detection, loosened, score_detections
 from blendgen.sim2real.yolo_sets import YoloSet, clip_folds
 
 
@@ -66,11 +68,15 @@ def write_tiles(dataset: YoloSet, folder: Path, size: int, seed: int) -> Path:
     return data
 
 
-def train(data: Path, folder: Path, args):
+def tile_count(data: Path) -> int:
+    return len(list((data.parent / "images" / "train").iterdir()))
+
+
+def train(data: Path, folder: Path, args, epochs: int):
     from ultralytics import YOLO
 
     model = YOLO("yolov8n.yaml")  # architecture only: trained from scratch
-    model.train(data=str(data), epochs=args.detector_epochs, imgsz=args.detector_imgsz, device=args.device,
+    model.train(data=str(data), epochs=epochs, imgsz=args.detector_imgsz, device=args.device,
                 seed=args.seed, deterministic=True, workers=0, pretrained=False, amp=False, plots=False,
                 val=False, project=str(folder.resolve()), name="run", exist_ok=True, verbose=False)
     return model
@@ -98,13 +104,13 @@ def benchmark(synthetic: YoloSet, reals: dict[str, YoloSet], args, seconds: dict
     work = args.out / "detector"
     start = time.perf_counter()
     data = write_tiles(synthetic, work / "synthetic_tiles", args.detector_imgsz, args.seed)
-    model = train(data, work / "synthetic", args)
+    model = train(data, work / "synthetic", args, args.detector_epochs)
     seconds["detector_train"] = round(time.perf_counter() - start, 1)
     scores = {"synthetic": {}, "reference": {}}
     start = time.perf_counter()
     for name, real in reals.items():
-        scored = score_detections(real, detect(model, real, list(range(len(real.images))), args.device),
-                                  box_padding=args.real_box_padding)
+        found = detect(model, real, list(range(len(real.images))), args.device)  # tight boxes, as it learnt
+        scored = score_detections(real, loosened(found, args.real_box_padding), box_padding=args.real_box_padding)
         scores["synthetic"][name], curves[(name, "synthetic")] = scored["figures"], scored["curves"]
     seconds["detector_run"] = round(time.perf_counter() - start, 1)
     if args.no_reference:
@@ -114,14 +120,16 @@ def benchmark(synthetic: YoloSet, reals: dict[str, YoloSet], args, seconds: dict
     start = time.perf_counter()
     name, real = next(iter(reals.items()))
     fold = clip_folds([im.group for im in real.images])
-    detections = []
+    detections, reference_epochs = [], []
     for k in range(2):
         held = [i for i, f in enumerate(fold) if f == k]
         rest = [i for i, f in enumerate(fold) if f != k]
         fold_data = write_tiles(_fold_set(real, rest), work / f"reference_tiles_{k}", args.detector_imgsz, args.seed)
-        detections += detect(train(fold_data, work / f"reference_{k}", args), real, held, args.device)
+        epochs = max(1, round(args.detector_epochs * tile_count(data) / tile_count(fold_data)))
+        reference_epochs.append(epochs)
+        detections += detect(train(fold_data, work / f"reference_{k}", args, epochs), real, held, args.device)
     scored = score_detections(real, detections, box_padding=args.real_box_padding)
     scores["reference"][name], curves[(name, "reference")] = scored["figures"], scored["curves"]
     seconds["detector_reference"] = round(time.perf_counter() - start, 1)
-    return {"model": "yolov8n from scratch", "epochs": args.detector_epochs, "imgsz": args.detector_imgsz,
-            "scores": scores}
+    return {"model": "yolov8n from scratch", "epochs": args.detector_epochs, "reference_epochs": reference_epochs,
+            "imgsz": args.detector_imgsz, "scores": scores}

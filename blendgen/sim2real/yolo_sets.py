@@ -53,12 +53,16 @@ def clip_folds(groups, folds: int = 2) -> list[int]:
     return [fold_of[g] for g in groups]
 
 
+def padding_of(name: str, box_padding: float | dict[str, float]) -> float:
+    """How many times the object its set's boxes of class ``name`` are: ``box_padding`` is one factor
+    for every class, or one per class name ({"drone": 3.3, "bird": 6.5}; a class it does not name: 1,
+    a tight box)."""
+    return box_padding.get(name, 1.0) if isinstance(box_padding, dict) else box_padding
+
+
 def object_extent(box, name: str, box_padding: float | dict[str, float]) -> float:
-    """The object's extent in pixels: the longer side of its ``box`` (x, y, w, h) divided by how many
-    times the object its set's boxes are, ``box_padding``: one factor for every class, or one per
-    class name ({"drone": 3.3, "bird": 6.5}; a class it does not name: 1, a tight box)."""
-    factor = box_padding.get(name, 1.0) if isinstance(box_padding, dict) else box_padding
-    return max(box[2], box[3]) / factor
+    """The object's extent in pixels: the longer side of its ``box`` (x, y, w, h) over ``padding_of``."""
+    return max(box[2], box[3]) / padding_of(name, box_padding)
 
 
 def parse_box_padding(text: str) -> float | dict[str, float]:
