@@ -10,7 +10,7 @@ Target: a resumed run costs < 2 % of the full run.
 One long sequence (``--long`` frames at ``--long-resolution``, one worker): the resume after a SIGKILL at
 90 % of its frames, as a share of the whole run (target <= 15 % for 20 frames: it renders and exports the
 frames left, and makes the sequence's own files again); and its speed-up on several workers (one per GPU,
-or 2 on the CPU), which cut it in pieces. Its frames are larger than the batch's, a dozen seconds each on
+or 2 on the CPU), which cut it in pieces. Its frames are larger than the batch's, about 11 s each on
 a 2-core CPU, as users' long sequences have (many seconds a frame): at 160x120 a frame takes about 1.3 s,
 and the fixed seconds of any run (a Blender's start, the scene's build and its first render) cost as much
 as the 2 frames left. Last, the manifest of a 100000-frame batch (a render and an export line a frame):
