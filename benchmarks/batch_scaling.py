@@ -36,6 +36,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from blendgen.cli import resolution_option  # noqa: E402
 from blendgen.orchestrate.manifest import Manifest  # noqa: E402
 from blendgen.orchestrate.pools import gpu_count  # noqa: E402
 
@@ -100,15 +101,14 @@ def main() -> int:
     parser.add_argument("--count", type=int, default=4)
     parser.add_argument("--frames", type=int, default=6)
     parser.add_argument("--long", type=int, default=20, help="frames of the long sequence")
-    parser.add_argument("--resolution", default="160x120")
-    parser.add_argument("--long-resolution", default="480x360", help="the long sequence's frames")
+    parser.add_argument("--resolution", type=resolution_option, default="160x120")
+    parser.add_argument("--long-resolution", type=resolution_option, default="480x360",
+                        help="the long sequence's frames")
     parser.add_argument("--samples", type=int, default=16)
     args = parser.parse_args()
-    resolution = [int(v) for v in args.resolution.split("x")]
-    long_resolution = [int(v) for v in args.long_resolution.split("x")]
     with tempfile.TemporaryDirectory(prefix="blendgen-batch-") as work:
         work = Path(work)
-        recipe = batch_recipe(work, args.frames, resolution, args.samples, "cpu")
+        recipe = batch_recipe(work, args.frames, args.resolution, args.samples, "cpu")
         frames = args.count * args.frames
 
         def batch(out, *extra):
@@ -118,35 +118,37 @@ def main() -> int:
         resumed = batch("one", "--workers", "1")
         two = batch("two", "--workers", "2")
         ray = batch("ray", "--cluster", "ray")
-        print(f"{args.count} sequences x {args.frames} frames at {args.resolution}, {args.samples} samples, CPU")
+        width, height = args.resolution
+        print(f"{args.count} sequences x {args.frames} frames at {width}x{height}, {args.samples} samples, CPU")
         print(f"  1 worker      {frames / one:6.2f} frames/s   1.00")
         print(f"  2 workers     {frames / two:6.2f} frames/s   {one / two:.2f} x the speed of 1 worker")
         print(f"  Ray (local)   {frames / ray:6.2f} frames/s   {one / ray:.2f} x the speed of 1 local worker")
         print(f"  resumed run on the finished root: {resumed / one:.2%} of the full run (target < 2 %)")
 
-        def long(device, out, *extra):
-            recipe = batch_recipe(work, args.frames, long_resolution, args.samples, device)
+        def long(recipe, out, *extra):
             return ["batch", str(recipe), "--count", "1", "--frames", str(args.long), "-o", str(work / out), *extra]
 
-        whole = timed(long("cpu", "long", "--workers", "1"))
-        killed_after(long("cpu", "killed", "--workers", "1"), round(0.9 * args.long))
-        resume = timed(long("cpu", "killed", "--workers", "1"))
-        spread = timed(long("cpu", "spread", "--workers", "2"))
-        print(f"1 sequence x {args.long} frames at {args.long_resolution}, 1 worker: {args.long / whole:.2f} frames/s; "
-              f"the resume after a kill "
-              f"at 90 % costs {resume / whole:.1%} of the whole run (target <= 15 %); on 2 workers "
-              f"{whole / spread:.2f} x the speed of 1")
+        long_recipe = batch_recipe(work, args.frames, args.long_resolution, args.samples, "cpu")
+        whole = timed(long(long_recipe, "long", "--workers", "1"))
+        killed_after(long(long_recipe, "killed", "--workers", "1"), round(0.9 * args.long))
+        resume = timed(long(long_recipe, "killed", "--workers", "1"))
+        spread = timed(long(long_recipe, "spread", "--workers", "2"))
+        width, height = args.long_resolution
+        print(f"1 sequence x {args.long} frames at {width}x{height}, 1 worker: {args.long / whole:.2f} frames/s;"
+              f" the resume after a kill at 90 % costs {resume / whole:.1%} of the whole run "
+              f"(target <= 15 %); on 2 workers {whole / spread:.2f} x the speed of 1")
         size, seconds = manifest_cost(work / "manifest", work / "long")
         print(f"manifest of 100000 stereo frames (rendered and exported): {size:.0f} MB, read in {seconds:.2f} s")
         gpus = gpu_count()
         if gpus:
-            recipe = batch_recipe(work, args.frames, resolution, args.samples, "gpu")
+            recipe = batch_recipe(work, args.frames, args.resolution, args.samples, "gpu")
             single = batch("gpu1", "--workers", "1")
             every = batch("gpus", "--workers", str(gpus))
             print(f"GPU: 1 GPU {frames / single:.2f} frames/s; {gpus} GPUs {frames / every:.2f} frames/s "
                   f"({frames / every / gpus:.2f} per GPU, scaling {single / every:.2f} x on {gpus})")
-            single = timed(long("gpu", "gpu_long1", "--workers", "1"))
-            every = timed(long("gpu", "gpu_long", "--workers", str(gpus)))
+            long_recipe = batch_recipe(work, args.frames, args.long_resolution, args.samples, "gpu")
+            single = timed(long(long_recipe, "gpu_long1", "--workers", "1"))
+            every = timed(long(long_recipe, "gpu_long", "--workers", str(gpus)))
             print(f"GPU: 1 sequence x {args.long} frames on {gpus} GPUs: {single / every:.2f} x the speed of 1 GPU")
     return 0 if resumed / one < 0.02 and resume / whole <= 0.15 else 1
 

@@ -67,7 +67,8 @@ Link the library from a recipe with library: drones/quad.blend and collection: q
 }
 
 
-def _resolution(text):
+def resolution_option(text):
+    """A ``WxH`` option's value as [width, height] (its bounds are the recipe's, checked there)."""
     try:
         width, height = (int(v) for v in text.lower().split("x"))
     except ValueError:
@@ -84,7 +85,7 @@ def render_overrides(args) -> dict:
 def add_override_arguments(parser):
     """The quick-preview overrides (validate, render, batch, and blendgen/blender/entry.py)."""
     parser.add_argument("--frames", type=int, metavar="N", help="override the recipe's frame count")
-    parser.add_argument("--resolution", type=_resolution, metavar="WxH", help="override the resolution")
+    parser.add_argument("--resolution", type=resolution_option, metavar="WxH", help="override the resolution")
     parser.add_argument("--samples", type=int, metavar="N", help="override the Cycles samples")
 
 
