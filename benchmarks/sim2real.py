@@ -53,7 +53,8 @@ def parse_args():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     parser.add_argument("--recipe", type=Path, default=REPO / "recipes" / "sim2real.yaml", help="batch recipe")
-    parser.add_argument("--count", type=int, default=24, help="sequences drawn from it (default 24)")
+    parser.add_argument("--count", type=int,
+                        help="sequences drawn from it (default 24; with --detector 48: the detector learns from more scenes)")
     parser.add_argument("--seed", type=int, default=0, help="the batch seed and every training seed")
     parser.add_argument("--out", type=Path, default=REPO / "out" / "sim2real", help="work and result folder")
     parser.add_argument("--dataset", type=Path, help="an already rendered dataset to use instead of rendering")
@@ -68,12 +69,16 @@ def parse_args():
                         help="skip the real-trained references (they depend on the real set and the seed alone)")
     parser.add_argument("--epochs", type=int, default=30, help="crop-classifier epochs")
     parser.add_argument("--detector", action="store_true", help="also train and score the YOLO detector")
-    parser.add_argument("--detector-epochs", type=int, default=80,
-                        help="the synthetic-only detector's (80: it and its reference fit 90 min on 2 cores)")
+    parser.add_argument("--detector-epochs", type=int, default=45,
+                        help="the synthetic-only detector's (45 of 48 sequences' frames, 405 gradient steps: it and "
+                             "its reference fit 90 min on 2 cores)")
     parser.add_argument("--detector-imgsz", type=int, default=320, help="training size (the rendered frames' scale)")
     parser.add_argument("--device", default="cpu", help="the detector's device: cpu, 0, 0,1 ...")
     parser.add_argument("--threads", type=int, default=2, help="PyTorch CPU threads (fixed for determinism)")
-    return parser.parse_args()
+    args = parser.parse_args()
+    if args.count is None:
+        args.count = 48 if args.detector else 24
+    return args
 
 
 def render(args) -> tuple[Path, float]:
