@@ -16,7 +16,7 @@ from blendgen.export.source import RenderedSequence
 from blendgen.exr import read_passes
 from blendgen.formats.masks import read_mask8
 from blendgen.recipe import RecipeError, load_recipe
-from blendgen.recipe.hdri import BUILT_IN
+from blendgen.recipe.hdri import BUILT_IN, built_in_folder
 from conftest import REPO, blendgen, tiny_recipe, write_recipe
 
 LANDSCAPES = sorted(p for p in (REPO / "scenes").glob("*.yaml") if "kind: landscape" in p.read_text())
@@ -41,11 +41,13 @@ def image(seq, frame=1):
 
 # --- validation, no Blender -------------------------------------------------------------------------
 
-def test_built_in_hdris_resolve_by_name_to_the_bpy_wheels_files(tmp_path):
-    assert "forest" in BUILT_IN
+def test_built_in_hdris_are_checked_in_the_bpy_wheel_and_kept_by_name(tmp_path):
+    """The resolved recipe (metadata, the manifest's fingerprint) names them: no path of this install."""
+    folder = built_in_folder()
     for name in BUILT_IN:
-        path = load_recipe(write_recipe(tmp_path, tiny_recipe(scene={"kind": "empty", "hdri": name})))["scene"]["hdri"]
-        assert os.path.isfile(path) and path.endswith(os.path.join("studiolights", "world", f"{name}.exr"))
+        assert os.path.isfile(os.path.join(folder, f"{name}.exr"))
+        assert load_recipe(write_recipe(tmp_path, tiny_recipe(scene={"kind": "empty", "hdri": name})))["scene"][
+            "hdri"] == name
 
 
 def test_an_hdri_folder_draws_one_image_per_sequence_by_seed(tmp_path):
@@ -105,6 +107,15 @@ def test_hdri_rotation_turns_the_world_counter_clockwise(tmp_path, rotation, qua
     centre = image(seq)[8:16, 12:20].reshape(-1, 3).mean(0)
     expected = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0)][quadrant]  # +y shows what was turned onto it: +x, -x
     assert all((c > 60) == bool(e) for c, e in zip(centre, expected)), centre
+
+
+@pytest.mark.render
+def test_a_built_in_hdri_by_name_renders_as_its_file(tmp_path):
+    camera = {"position": [0, 0, 1.5], "look_at": [0, 10, 3]}
+    named, given = (render(tmp_path / name, mono(tmp_path, name, {"kind": "empty", "hdri": hdri}, camera),
+                           "--resolution", "32x24", "--no-export")
+                    for name, hdri in (("named", "forest"), ("file", os.path.join(built_in_folder(), "forest.exr"))))
+    assert image(named).mean() > 10 and np.array_equal(image(named), image(given))
 
 
 @pytest.mark.render

@@ -19,7 +19,7 @@ from .validate import File, Spec
 BUILT_IN = ["city", "courtyard", "forest", "interior", "night", "studio", "sunrise", "sunset"]
 HDRI_MAGIC = (b"#?RADIANCE", b"#?RGBE", b"\x76\x2f\x31\x01")  # Radiance HDR; OpenEXR
 SUFFIXES = (".hdr", ".exr")
-WORLDS = os.path.join("datafiles", "studiolights", "world")
+WORLDS = os.path.join("studiolights", "world")  # in Blender's datafiles/
 
 
 def built_in_folder() -> str | None:
@@ -30,16 +30,18 @@ def built_in_folder() -> str | None:
         roots.append(os.path.dirname(spec.origin))
     roots.append(os.path.dirname(os.path.dirname(sys.prefix)))  # Blender's <version>/python/
     for root in roots:
-        found = sorted(glob.glob(os.path.join(glob.escape(root), "*", WORLDS))) + \
-            sorted(glob.glob(os.path.join(glob.escape(root), WORLDS)))
+        found = sorted(glob.glob(os.path.join(glob.escape(root), "*", "datafiles", WORLDS))) + \
+            sorted(glob.glob(os.path.join(glob.escape(root), "datafiles", WORLDS)))
         if found:
             return found[-1]
     return None
 
 
 class Hdri(Spec):
-    """A built-in name, a .hdr/.exr file, or a folder holding some; resolves to an absolute file path, or
-    for a folder to the sorted list of its images (``draw`` picks one)."""
+    """A built-in name, a .hdr/.exr file, or a folder holding some; resolves to the name (checked to be
+    installed; the rendering Blender loads its own copy, so neither the metadata nor the manifest's
+    fingerprint depends on where Blender is installed), an absolute file path, or for a folder to the
+    sorted list of its images (``draw`` picks one)."""
 
     def __init__(self, **kw):
         super().__init__(**kw)
@@ -54,7 +56,7 @@ class Hdri(Spec):
             if folder is None or not os.path.isfile(os.path.join(folder, f"{value}.exr")):
                 raise ctx.fail(path, f"expected a Blender installation holding the built-in HDRI {value!r}, "
                                "found none (install bpy, or give a file)")
-            return os.path.join(folder, f"{value}.exr")
+            return value
         if isinstance(value, str) and value.strip():
             folder = os.path.abspath(os.path.join(ctx.base_dir, os.path.expanduser(value)))
             if os.path.isdir(folder):

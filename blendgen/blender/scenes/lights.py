@@ -5,12 +5,14 @@ rotation-only background flow holds for the sky and for an HDRI alike.
 """
 
 import math
+import os
 
 import bpy
 
 from blendgen.blender.render import DATA
 from blendgen.blender.scenes.geometry import box, plain_material, plane
 from blendgen.blender.scenes.sky import new_world
+from blendgen.recipe.hdri import BUILT_IN, WORLDS
 
 HDRI_GROUND_SIZE = 2000.0  # m, the shadow-catching ground under an HDRI
 
@@ -20,15 +22,18 @@ def flat_world(scene, colour, strength=1.0):
     background.inputs["Strength"].default_value = strength
 
 
-def hdri_world(scene, path, strength, rotation):
-    """An equirectangular image (.hdr/.exr) as the world, turned ``rotation`` degrees about +z (counter-
-    clockwise seen from above): lights the scene and fills the background."""
+def hdri_world(scene, hdri, strength, rotation):
+    """An equirectangular image (a .hdr/.exr path, or the name of one of this Blender's own) as the world,
+    turned ``rotation`` degrees about +z (counter-clockwise seen from above): lights the scene and fills
+    the background."""
+    if hdri in BUILT_IN:
+        hdri = os.path.join(bpy.utils.system_resource("DATAFILES", path=WORLDS), f"{hdri}.exr")
     tree = new_world(scene)
     coordinates = tree.nodes.new("ShaderNodeTexCoord")
     mapping = tree.nodes.new("ShaderNodeMapping")
     mapping.inputs["Rotation"].default_value = (0.0, 0.0, -math.radians(rotation))  # turns the look-up back
     texture = tree.nodes.new("ShaderNodeTexEnvironment")
-    texture.image = bpy.data.images.load(str(path), check_existing=True)
+    texture.image = bpy.data.images.load(str(hdri), check_existing=True)
     tree.links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
     tree.links.new(mapping.outputs["Vector"], texture.inputs["Vector"])
     tree.links.new(texture.outputs["Color"], tree.nodes["Background"].inputs["Color"])
