@@ -8,7 +8,7 @@ and each is compared with the field run next to it, so the load of a shared mach
 Budget: <= 2x field_noon's time per frame and <= 4 GB; the script exits 1 when a scene misses it.
 
     .venv/bin/python benchmarks/scene_cost.py [--resolution 640x512] [--samples 16] [--frames 2]
-                                              [scenes/treeline_spring.yaml ...]
+                                              [--look-at X Y Z] [scenes/treeline_spring.yaml ...]
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ BASELINE = REPO / "scenes" / "field_noon.yaml"
 BUDGET_TIME, BUDGET_GB = 2.0, 4.0
 
 
-def measure(scene: str, resolution: str, samples: int, frames: int) -> dict:
+def measure(scene: str, resolution: str, samples: int, frames: int, look_at: list | None) -> dict:
     """Runs in the child: build and render; prints one JSON line."""
     import resource
     import tempfile
@@ -42,6 +42,8 @@ def measure(scene: str, resolution: str, samples: int, frames: int) -> dict:
     example = REPO / "recipes" / "landscape.yaml"
     data, _ = load_yaml(str(example))
     data["scene"] = str(Path(scene).resolve())
+    if look_at is not None:
+        data["camera"]["look_at"] = look_at
     recipe = resolve_recipe(data, example, {}, {"resolution": [width, height], "samples": samples})
     with tempfile.TemporaryDirectory(prefix="blendgen-scene-cost-") as work:
         tic = time.perf_counter()
@@ -64,7 +66,8 @@ def measure(scene: str, resolution: str, samples: int, frames: int) -> dict:
 
 def run(scene: Path, args) -> dict:
     result = subprocess.run([sys.executable, __file__, "--child", str(scene), "--resolution", args.resolution,
-                             "--samples", str(args.samples), "--frames", str(args.frames)],
+                             "--samples", str(args.samples), "--frames", str(args.frames),
+                             *(["--look-at", *map(str, args.look_at)] if args.look_at else [])],
                             capture_output=True, text=True, check=True)
     return json.loads(result.stdout.strip().splitlines()[-1])
 
@@ -75,10 +78,13 @@ def main() -> int:
     parser.add_argument("--resolution", default="640x512")
     parser.add_argument("--samples", type=int, default=16)
     parser.add_argument("--frames", type=int, default=2)
+    parser.add_argument("--look-at", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                        help="where the camera (1.6 m up) looks, for every scene and field_noon alike; default the "
+                             "recipe's tree line 110 m off, 14 m up (field_noon's frame is then 70 %% sky)")
     parser.add_argument("--child", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        print(json.dumps(measure(args.child, args.resolution, args.samples, args.frames)))
+        print(json.dumps(measure(args.child, args.resolution, args.samples, args.frames, args.look_at)))
         return 0
     scenes = args.scenes or sorted(p for p in (REPO / "scenes").glob("*.yaml") if "kind: landscape" in p.read_text())
     print(f"{args.resolution}, {args.samples} samples, {args.frames} frames each, against field_noon run just before")
@@ -88,7 +94,8 @@ def main() -> int:
         ratio = cost["frame_s"] / field["frame_s"]
         ok = ratio <= BUDGET_TIME and cost["peak_gb"] <= BUDGET_GB
         failed |= not ok
-        print(f"{scene.stem:18s} {ratio:5.2f} x field_noon per frame, peak {cost['peak_gb']:.2f} GB "
+        print(f"{scene.stem:18s} {ratio:5.2f} x field_noon per frame ({cost['frame_s']:.2f} s vs "
+              f"{field['frame_s']:.2f} s), peak {cost['peak_gb']:.2f} GB "
               f"(field_noon {field['peak_gb']:.2f} GB), build {cost['build_s']:.1f} s vs {field['build_s']:.1f} s"
               f"  {'ok' if ok else 'OVER BUDGET'}")
     return 1 if failed else 0

@@ -80,10 +80,10 @@ def sun_and_sky(scene, spec, rng):
     so a cloudless scene draws what it always drew)."""
     elevation, azimuth = spec["sun_elevation"], spec["sun_azimuth"]
     tree = new_world(scene)
-    # the sky is smooth (the sun is the lamp): a coarse importance map samples it as well as the automatic
-    # one, which Cycles builds at every Blender start for seconds (2.6 x a small frame's render time)
-    scene.world.cycles.sampling_method = "MANUAL"
-    scene.world.cycles.sample_map_resolution = 256
+    # the sky is smooth (the sun is the lamp): rays bounced off the surfaces find it as well as sampling it
+    # as a light would (the same noise at 16 samples), which cost a landscape 10-25 % of its render time
+    # (a shadow ray and a sky evaluation at every hit) and took an importance map to build
+    scene.world.cycles.sampling_method = "NONE"
     g = Graph(tree)
     sky = g.node("ShaderNodeTexSky")
     brightness = compat.use_physical_sky(sky)
