@@ -71,7 +71,7 @@ def parse_args():
     parser.add_argument("--detector", action="store_true", help="also train and score the YOLO detector")
     parser.add_argument("--detector-epochs", type=int, default=45,
                         help="the synthetic-only detector's (45 of 48 sequences' frames, 405 gradient steps: it and "
-                             "its reference took 43 min on 2 cores, docs/sim2real.md)")
+                             "its reference took 41-43 min on 2 cores, docs/sim2real.md)")
     parser.add_argument("--detector-imgsz", type=int, default=320, help="training size (the rendered frames' scale)")
     parser.add_argument("--device", default="cpu", help="the detector's device: cpu, 0, 0,1 ...")
     parser.add_argument("--threads", type=int, default=2, help="PyTorch CPU threads (fixed for determinism)")
