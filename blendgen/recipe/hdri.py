@@ -37,6 +37,11 @@ def built_in_folder() -> str | None:
     return None
 
 
+def built_in_file(folder: str, name: str) -> str:
+    """The file of the built-in HDRI ``name`` in a Blender's world HDRI ``folder``."""
+    return os.path.join(folder, f"{name}.exr")
+
+
 class Hdri(Spec):
     """A built-in name, a .hdr/.exr file, or a folder holding some; resolves to the name (checked to be
     installed; the rendering Blender loads its own copy, so neither the metadata nor the manifest's
@@ -53,7 +58,7 @@ class Hdri(Spec):
     def check(self, value, path, ctx):
         if value in BUILT_IN:
             folder = built_in_folder()
-            if folder is None or not os.path.isfile(os.path.join(folder, f"{value}.exr")):
+            if folder is None or not os.path.isfile(built_in_file(folder, value)):
                 raise ctx.fail(path, f"expected a Blender installation holding the built-in HDRI {value!r}, "
                                "found none (install bpy, or give a file)")
             return value

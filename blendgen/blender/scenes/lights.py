@@ -5,14 +5,13 @@ rotation-only background flow holds for the sky and for an HDRI alike.
 """
 
 import math
-import os
 
 import bpy
 
 from blendgen.blender.render import DATA
 from blendgen.blender.scenes.geometry import box, plain_material, plane
 from blendgen.blender.scenes.sky import new_world
-from blendgen.recipe.hdri import BUILT_IN, WORLDS
+from blendgen.recipe.hdri import BUILT_IN, WORLDS, built_in_file
 
 HDRI_GROUND_SIZE = 2000.0  # m, the shadow-catching ground under an HDRI
 
@@ -27,7 +26,7 @@ def hdri_world(scene, hdri, strength, rotation):
     turned ``rotation`` degrees about +z (counter-clockwise seen from above): lights the scene and fills
     the background."""
     if hdri in BUILT_IN:
-        hdri = os.path.join(bpy.utils.system_resource("DATAFILES", path=WORLDS), f"{hdri}.exr")
+        hdri = built_in_file(bpy.utils.system_resource("DATAFILES", path=WORLDS), hdri)
     tree = new_world(scene)
     coordinates = tree.nodes.new("ShaderNodeTexCoord")
     mapping = tree.nodes.new("ShaderNodeMapping")

@@ -81,7 +81,7 @@ def sun_and_sky(scene, spec, rng):
     elevation, azimuth = spec["sun_elevation"], spec["sun_azimuth"]
     tree = new_world(scene)
     # the sky is smooth (the sun is the lamp): rays bounced off the surfaces find it as well as sampling it
-    # as a light would (the same noise at 16 samples), which cost a landscape 10-25 % of its render time
+    # as a light would (the same noise at 16 samples), which cost an outdoor scene 6-16 % of its render time
     # (a shadow ray and a sky evaluation at every hit) and took an importance map to build
     scene.world.cycles.sampling_method = "NONE"
     g = Graph(tree)
