@@ -259,10 +259,10 @@ def long_sequence(tmp_path_factory):
     return recipe, compared_files(folder / "one"), folder / "one"
 
 
-def run_killed(argv, out, after):
+def run_killed(argv, out, after, may_finish=False):
     """Run a blendgen command and SIGKILL it once it has reported ``after`` rendered frames (0: once the
     sequence's own files are written, before its first frame; None: let it finish); its reported rendered
-    and exported frames."""
+    and exported frames, and whether it was killed. ``may_finish``: it may end first, with nothing left."""
     process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     frames, exported = [], []
     if after == 0:
@@ -277,9 +277,11 @@ def run_killed(argv, out, after):
     rest = process.stderr.read()  # printed before it died
     frames += [int(f) for f in REPORTED.findall(rest)]
     exported += [int(f) for f in EXPORTED.findall(rest)]
-    assert process.wait() == (0 if after is None else -signal.SIGKILL)
+    status = process.wait()
+    assert status == (0 if after is None else -signal.SIGKILL) or (may_finish and status == 0)
+    killed = status == -signal.SIGKILL
     wait_for(lambda: not workers_running(), timeout=30)  # they die with it (Ray's: when Ray sees the driver go)
-    return frames, exported
+    return frames, exported, killed
 
 
 @pytest.mark.parametrize("workers", [1, pytest.param(2, marks=default_blender_only),
@@ -302,14 +304,19 @@ def test_sigkill_at_random_frames_then_resume_renders_only_the_missing_frames_an
     in_flight = 2 if workers == "ray" else workers  # frames being rendered at once
     rng = random.Random(f"kill {workers}")
     kills = [0, rng.randint(2, 7), rng.randint(10, 16)] if workers == 1 else [rng.randint(2, 9), rng.randint(12, 17)]
-    reported, shown = [], []
+    if workers == "ray":  # Ray's workers outlive a killed driver for as long as Ray takes to see it go (seconds
+        kills[1] = rng.randint(2, 5)  # under load): they may have finished the frames a later kill waits for
+    reported, shown, killed = [], [], 0
     try:
         for after in kills + [None]:
-            frames, exported = run_killed(argv, out, after)
+            frames, exported, was_killed = run_killed(argv, out, after, may_finish=workers == "ray")
             assert not set(frames) & set(reported), "a frame rendered already was rendered again"
             assert not set(exported) & set(shown), "a frame exported already was exported again"
             reported += frames
             shown += exported
+            killed += was_killed
+            if not was_killed:
+                break
     finally:
         if cluster is not None:
             cluster.shutdown()
@@ -319,12 +326,12 @@ def test_sigkill_at_random_frames_then_resume_renders_only_the_missing_frames_an
     # driver go, so under load they may finish more; the byte comparison below holds those to be complete.
     assert len(frames) <= left
     if workers != "ray":
-        assert left - in_flight * len(kills) <= len(frames)
+        assert killed == len(kills) and left - in_flight * killed <= len(frames)
     # every frame exported once, but those recorded by a killed run that had no time to show them
-    assert len(set(shown)) == len(shown) >= 24 - len(kills)
+    assert killed >= 1 and len(set(shown)) == len(shown) >= 24 - killed
     assert compared_files(out) == reference  # no stray file either (e.g. a scene.blend1)
     starts = [e["unit"] for e in events(out) if e["event"] == "start" and e["unit"].startswith("render")]
-    assert len(starts) >= len(kills) + 1 and all(name.startswith("render long ") for name in starts)
+    assert len(starts) >= killed + 1 and all(name.startswith("render long ") for name in starts)
 
 
 def test_frames_are_exported_ahead_of_the_renders_with_the_bytes_of_one_export(long_sequence, tmp_path):
